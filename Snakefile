@@ -1,0 +1,26 @@
+# psr-workbench: config -> Snakemake DAG -> psrcore -> results/ (ARCHITECTURE.md).
+from snakemake.utils import min_version, validate
+
+
+min_version("9.20")
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+report: "workflow/report/workflow.rst"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/arcube.smk"
+include: "workflow/rules/bench.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        arcube_targets(),
+        bench_targets(),

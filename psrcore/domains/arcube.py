@@ -1,0 +1,296 @@
+"""The ARcube object-recognition domain of paper 003 (Sen & Grupen), §II and §IV.
+
+An ARcube is a cube whose six faces carry six distinct ARtags out of the 13
+alternatives ``A B C D E M T 1 2 3 4 5 6``. Every cube in a world uses a
+different *set* of tags, but tags repeat across cubes, so a single detection is
+ambiguous. The latent **aspect** is the cube's orientation relative to the
+robot: one of the 24 proper rotations of the cube. From its viewpoint the robot
+sees two faces, the one facing it (``front``, world +x) and the ``top`` (world
++z); the cube rests on the table, so the bottom is hidden.
+
+Actions and their control-program status (paper eq. 2):
+
+``TRACK_<tag>``
+    Visual tracking of one ARtag. Converges iff the tag is on a visible face.
+    Binary status; the aspect does not change.
+``GRASP``
+    Force-closure grasp. Every cube has the same geometry, so it always
+    converges: an uninformative action (0 bits) kept because the paper lists it.
+``ROTATE+Y`` / ``ROTATE-Y``
+    Rotate the cube by +-90 degrees about the world y axis.
+``ORBIT+Z`` / ``ORBIT-Z``
+    Drive the robot counterclockwise / clockwise around the cube's z axis, which
+    turns the cube by -+90 degrees about z relative to the robot.
+
+The four manual programs end by re-acquiring the visual trackers on the faces
+in view, so their status is the pair of tags tracked on the front and top
+faces (13 x 13 outcomes). **Detection noise** ``epsilon``: a tag reading is
+replaced by a uniformly drawn other tag with probability ``epsilon``; a binary
+status is flipped with probability ``epsilon``.
+
+The planner's object models are these same hand-coded models, as in the paper
+(§V: "the simple models employed were not learned but hand-coded").
+"""
+
+import itertools
+import numbers
+
+import numpy as np
+
+from psrcore.utils.random import make_rng
+
+TAGS = ("A", "B", "C", "D", "E", "M", "T", "1", "2", "3", "4", "5", "6")
+N_TAGS = len(TAGS)
+N_FACES = 6
+MAX_OBJECTS = 1716  # C(13, 6): the number of distinct tag sets
+MANUAL_ACTIONS = ("ROTATE+Y", "ROTATE-Y", "ORBIT+Z", "ORBIT-Z")
+ACTIONS = tuple(f"TRACK_{tag}" for tag in TAGS) + ("GRASP",) + MANUAL_ACTIONS
+
+_FRONT = np.array([1, 0, 0])  # world direction towards the robot
+_TOP = np.array([0, 0, 1])
+
+
+def _rotation_about(axis, quarter_turns):
+    """Integer rotation matrix of ``quarter_turns`` x 90 degrees about world ``axis``."""
+    c, s = [(1, 0), (0, 1), (-1, 0), (0, -1)][quarter_turns % 4]
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    rotation = np.eye(3, dtype=int)
+    rotation[i, i], rotation[i, j], rotation[j, i], rotation[j, j] = c, -s, s, c
+    return rotation
+
+
+# World-frame rotation applied by each manual action: R_WB' = G @ R_WB.
+_ACTION_ROTATIONS = {
+    "ROTATE+Y": _rotation_about(1, 1),
+    "ROTATE-Y": _rotation_about(1, -1),
+    "ORBIT+Z": _rotation_about(2, -1),
+    "ORBIT-Z": _rotation_about(2, 1),
+}
+
+
+def _cube_rotations():
+    """The 24 proper rotations of the cube as integer matrices R_WB, identity first."""
+    rotations = []
+    for axes in itertools.permutations(range(3)):
+        for signs in itertools.product((1, -1), repeat=3):
+            matrix = np.zeros((3, 3), dtype=int)
+            matrix[range(3), axes] = signs
+            if round(np.linalg.det(matrix)) == 1:
+                rotations.append(matrix)
+    return rotations
+
+
+def _face_index(normal_B):
+    """Body face index (+x, -x, +y, -y, +z, -z -> 0..5) of an axis-aligned unit normal."""
+    axis = int(np.argmax(np.abs(normal_B)))
+    return 2 * axis + (0 if normal_B[axis] > 0 else 1)
+
+
+def _check_noise(epsilon):
+    if isinstance(epsilon, bool) or not isinstance(epsilon, numbers.Real):
+        raise TypeError(f"detection_noise={epsilon!r} must be a float")
+    if not 0.0 <= epsilon < 0.5:
+        raise ValueError(f"detection_noise={epsilon} must be in [0, 0.5)")
+    return float(epsilon)
+
+
+class ARCubeWorld:
+    """A set of ARcubes with their hand-coded object-action models (paper 003).
+
+    Parameters
+    ----------
+    n_objects : int
+        Number of distinct cubes, 2 to 1716 (the paper uses 10, 100 and 1000).
+    detection_noise : float, default=0.05
+        Probability ``epsilon`` that a tag reading or a binary status is wrong.
+    random_state : int, default=0
+        Seed for drawing the cubes' tag sets and face arrangements.
+
+    Attributes
+    ----------
+    object_tags : ndarray of shape (n_objects, 6)
+        Tag index on each body face (+x, -x, +y, -y, +z, -z) of each cube.
+    next_aspect : ndarray of shape (n_actions, 24)
+        Deterministic aspect transition of each action (eq. 7's dynamics).
+    front_tags, top_tags : ndarray of shape (n_objects, 24)
+        Tag seen on the front and top face of each cube in each aspect.
+    n_outcomes : ndarray of shape (n_actions,)
+        Number of status values each action can return.
+    """
+
+    actions = ACTIONS
+    tags = TAGS
+
+    def __init__(self, n_objects, detection_noise=0.05, random_state=0):
+        if isinstance(n_objects, bool) or not isinstance(n_objects, numbers.Integral):
+            raise TypeError(f"n_objects={n_objects!r} must be an integer")
+        if not 2 <= n_objects <= MAX_OBJECTS:
+            raise ValueError(f"n_objects={n_objects} must be in [2, {MAX_OBJECTS}]")
+        self.n_objects = int(n_objects)
+        self.detection_noise = _check_noise(detection_noise)
+        self.random_state = random_state
+        self.object_tags = self._draw_objects(make_rng(random_state))
+        self._build_geometry()
+        self._build_noise()
+
+    @property
+    def n_actions(self):
+        return len(self.actions)
+
+    @property
+    def n_aspects(self):
+        return len(self._rotations)
+
+    def _draw_objects(self, rng):
+        tag_sets = np.array(list(itertools.combinations(range(N_TAGS), N_FACES)))
+        chosen = tag_sets[rng.choice(len(tag_sets), self.n_objects, replace=False)]
+        return rng.permuted(chosen, axis=1)
+
+    def _build_geometry(self):
+        self._rotations = _cube_rotations()
+        index_of = {rotation.tobytes(): k for k, rotation in enumerate(self._rotations)}
+        front_face = np.array([_face_index(R.T @ _FRONT) for R in self._rotations])
+        top_face = np.array([_face_index(R.T @ _TOP) for R in self._rotations])
+        self.front_tags = self.object_tags[:, front_face]
+        self.top_tags = self.object_tags[:, top_face]
+        # visible[o, x, tag]: the tag is on the front or top face of cube o in aspect x
+        tag_ids = np.arange(N_TAGS)
+        self._visible = (self.front_tags[..., None] == tag_ids) | (
+            self.top_tags[..., None] == tag_ids
+        )
+        identity = np.arange(self.n_aspects)
+        self.next_aspect = np.empty((self.n_actions, self.n_aspects), dtype=int)
+        for action, name in enumerate(self.actions):
+            rotation = _ACTION_ROTATIONS.get(name)
+            self.next_aspect[action] = (
+                identity
+                if rotation is None
+                else [index_of[(rotation @ R).tobytes()] for R in self._rotations]
+            )
+        self.n_outcomes = np.array(
+            [N_TAGS * N_TAGS if self.is_view_action(a) else 2 for a in range(self.n_actions)]
+        )
+
+    def _build_noise(self):
+        epsilon = self.detection_noise
+        # confusion[z, t] = P(read tag z | tag t is there)
+        self._confusion = np.full((N_TAGS, N_TAGS), epsilon / (N_TAGS - 1))
+        np.fill_diagonal(self._confusion, 1.0 - epsilon)
+        self._flip = np.array([[1.0 - epsilon, epsilon], [epsilon, 1.0 - epsilon]])
+
+    # ------------------------------------------------------------------ actions
+    def action_index(self, name):
+        """Index of the action called ``name`` (e.g. ``"ROTATE+Y"``)."""
+        try:
+            return self.actions.index(name)
+        except ValueError:
+            raise ValueError(f"unknown action {name!r}; expected one of {self.actions}") from None
+
+    def is_view_action(self, action):
+        """True for the manual programs whose status is the (front, top) tag pair."""
+        return self.actions[action] in MANUAL_ACTIONS
+
+    def _tracked_tag(self, action):
+        name = self.actions[action]
+        return TAGS.index(name[len("TRACK_") :]) if name.startswith("TRACK_") else None
+
+    def outcome_label(self, action, outcome):
+        """Human-readable status, e.g. ``"front=A top=3"`` or ``"converged"``."""
+        if self.is_view_action(action):
+            front, top = divmod(int(outcome), N_TAGS)
+            return f"front={TAGS[front]} top={TAGS[top]}"
+        return "converged" if outcome == 1 else "not converged"
+
+    # ------------------------------------------------------------ observation model
+    def _status_after(self, action, objects=None):
+        """Noise-free binary status (n_objects, 24) of a TRACK or GRASP action."""
+        objects = slice(None) if objects is None else objects
+        tag = self._tracked_tag(action)
+        if tag is None:  # GRASP converges on every cube
+            return np.ones(self.front_tags[objects].shape, dtype=int)
+        return self._visible[objects, :, tag].astype(int)
+
+    def state_likelihood(self, action, outcome, objects=None):
+        """P(z = outcome | o, x', a) for every cube and aspect x' *after* the action.
+
+        Returns ndarray of shape (n_objects, 24), or (len(objects), 24).
+        """
+        objects = slice(None) if objects is None else objects
+        if self.is_view_action(action):
+            front, top = divmod(int(outcome), N_TAGS)
+            return (
+                self._confusion[front, self.front_tags[objects]]
+                * self._confusion[top, self.top_tags[objects]]
+            )
+        return self._flip[int(outcome), self._status_after(action, objects)]
+
+    def joint_outcome_probabilities(self, action, belief_after, objects=None):
+        """P(o, z | a) = sum_x' b'(o, x') P(z | o, x', a), as in eq. 9's numerator.
+
+        Parameters
+        ----------
+        action : int
+        belief_after : ndarray of shape (n_objects, 24)
+            Joint belief over cubes and aspects *after* the action's transition.
+        objects : ndarray of int, optional
+            The cubes the rows of ``belief_after`` refer to (default: all).
+
+        Returns
+        -------
+        ndarray of shape (n_objects, n_outcomes[action])
+        """
+        objects = slice(None) if objects is None else objects
+        if self.is_view_action(action):
+            return self._joint_view_probabilities(belief_after, objects)
+        converged = np.einsum("ox,ox->o", belief_after, self._status_after(action, objects))
+        mass = belief_after.sum(axis=1)
+        return np.stack([mass - converged, converged], axis=1) @ self._flip.T
+
+    def _joint_view_probabilities(self, belief_after, objects):
+        """P(o, z_f, z_t) = sum_{f,t} C[z_f, f] W[o, f, t] C[z_t, t], flattened to (n, 169).
+
+        ``W[o, f, t]`` is the belief mass of aspects showing tag f in front and t
+        on top. With the confusion ``C = alpha I + delta 11^T`` the product expands
+        to ``alpha^2 W + alpha delta (row sums + column sums) + delta^2 total``, so
+        only histograms are needed (no batched 13 x 13 products).
+        """
+        n_rows = belief_after.shape[0]
+        row_offset = (np.arange(n_rows) * N_TAGS)[:, None]
+        front = (self.front_tags[objects] + row_offset).ravel()
+        top = (self.top_tags[objects] + row_offset).ravel()
+        weights = belief_after.ravel()
+        W = np.bincount(
+            front * N_TAGS + self.top_tags[objects].ravel(),
+            weights=weights,
+            minlength=n_rows * N_TAGS**2,
+        ).reshape(n_rows, N_TAGS, N_TAGS)
+        row_sums = np.bincount(front, weights=weights, minlength=n_rows * N_TAGS)
+        col_sums = np.bincount(top, weights=weights, minlength=n_rows * N_TAGS)
+        total = belief_after.sum(axis=1)
+        delta = self.detection_noise / (N_TAGS - 1)
+        alpha = 1.0 - self.detection_noise - delta
+        joint = alpha**2 * W
+        joint += (alpha * delta * row_sums.reshape(n_rows, N_TAGS) + delta**2 * total[:, None])[
+            :, :, None
+        ]
+        joint += (alpha * delta * col_sums.reshape(n_rows, N_TAGS))[:, None, :]
+        return joint.reshape(n_rows, N_TAGS * N_TAGS)
+
+    # ------------------------------------------------------------------ simulation
+    def sample_outcome(self, obj, aspect_after, action, rng):
+        """Draw the status a real run would return, with detection noise."""
+        epsilon = self.detection_noise
+        if self.is_view_action(action):
+            readings = [self.front_tags[obj, aspect_after], self.top_tags[obj, aspect_after]]
+            for k, true_tag in enumerate(readings):
+                if rng.random() < epsilon:
+                    others = [t for t in range(N_TAGS) if t != true_tag]
+                    readings[k] = others[rng.integers(len(others))]
+            return int(readings[0] * N_TAGS + readings[1])
+        status = int(self._status_after(action, [obj])[0, aspect_after])
+        return 1 - status if rng.random() < epsilon else status
+
+    def step(self, obj, aspect, action, rng):
+        """Execute ``action`` on cube ``obj`` in ``aspect``; return ``(aspect', z)``."""
+        aspect_after = int(self.next_aspect[action, aspect])
+        return aspect_after, self.sample_outcome(obj, aspect_after, action, rng)

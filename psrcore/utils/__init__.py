@@ -1,0 +1,19 @@
+"""Plumbing shared by every experiment: randomness, files, threads and tables."""
+
+from psrcore.utils.io import atomic_path, load_json, load_npz, save_json, save_npz
+from psrcore.utils.logs import log_to_file
+from psrcore.utils.random import make_rng
+from psrcore.utils.tables import write_table
+from psrcore.utils.threads import limit_blas_threads
+
+__all__ = [
+    "atomic_path",
+    "limit_blas_threads",
+    "load_json",
+    "log_to_file",
+    "load_npz",
+    "make_rng",
+    "save_json",
+    "save_npz",
+    "write_table",
+]

@@ -1,0 +1,105 @@
+# Paper 003: mutual-information belief-space planning on ARcubes.
+
+
+rule arcube:
+    input:
+        arcube_targets(),
+
+
+rule arcube_trials:
+    output:
+        trials=f"results/arcube/{ARCUBE_SPACE.wildcard_pattern}/trials.csv",
+        steps=f"results/arcube/{ARCUBE_SPACE.wildcard_pattern}/steps.csv",
+    log:
+        f"results/logs/arcube_trials/{ARCUBE_SPACE.wildcard_pattern}.log",
+    benchmark:
+        f"results/benchmarks/arcube_trials/{ARCUBE_SPACE.wildcard_pattern}.tsv"
+    threads: 1
+    conda:
+        "../envs/psrcore.yaml"
+    params:
+        point=ARCUBE_SPACE.instance,
+        trials=ARCUBE["trials"],
+        planner_params=ARCUBE_PLANNER_PARAMS,
+    script:
+        "../scripts/arcube_trials.py"
+
+
+rule arcube_summary:
+    input:
+        trials=arcube_point_files("trials.csv"),
+    output:
+        summary=report(
+            "results/tables/arcube_summary.csv",
+            caption="../report/arcube_summary.rst",
+            category="ARcube (paper 003)",
+        ),
+        summary_md="results/tables/arcube_summary.md",
+        trials="results/tables/arcube_trials.csv",
+    log:
+        "results/logs/arcube_summary.log",
+    threads: 1
+    conda:
+        "../envs/psrcore.yaml"
+    script:
+        "../scripts/arcube_summary.py"
+
+
+rule arcube_fig5:
+    output:
+        table=report(
+            "results/tables/arcube_fig5_posterior.csv",
+            caption="../report/arcube_fig5.rst",
+            category="ARcube (paper 003)",
+        ),
+        table_md="results/tables/arcube_fig5_posterior.md",
+    log:
+        "results/logs/arcube_fig5.log",
+    threads: 1
+    conda:
+        "../envs/psrcore.yaml"
+    params:
+        run=ARCUBE["fig5"],
+        planner_params=ARCUBE_PLANNER_PARAMS,
+    script:
+        "../scripts/arcube_fig5.py"
+
+
+rule arcube_fig7:
+    input:
+        steps=get_fig7_steps,
+    output:
+        figure=report(
+            "results/figures/arcube_fig7_entropy.png",
+            caption="../report/arcube_fig7.rst",
+            category="ARcube (paper 003)",
+        ),
+    log:
+        "results/logs/arcube_fig7.log",
+    threads: 1
+    conda:
+        "../envs/psrcore.yaml"
+    params:
+        trials=ARCUBE["fig7"]["trials"],
+    script:
+        "../scripts/arcube_fig7.py"
+
+
+rule arcube_fig8:
+    input:
+        summary="results/tables/arcube_summary.csv",
+    output:
+        table="results/tables/arcube_fig8.csv",
+        table_md="results/tables/arcube_fig8.md",
+        figure=report(
+            "results/figures/arcube_fig8_scaling.png",
+            caption="../report/arcube_fig8.rst",
+            category="ARcube (paper 003)",
+        ),
+    log:
+        "results/logs/arcube_fig8.log",
+    threads: 1
+    conda:
+        "../envs/psrcore.yaml"
+    script:
+        "../scripts/arcube_fig8.py"

@@ -1,0 +1,26 @@
+# Performance benchmarks (benchmarks/), each beside a plain reference in the same run.
+
+
+rule bench:
+    input:
+        bench_targets(),
+
+
+rule bench_arcube:
+    output:
+        "results/bench/arcube_planner.json",
+    log:
+        "results/logs/bench_arcube.log",
+    threads: 1
+    conda:
+        "../envs/psrcore.yaml"
+    params:
+        n_objects=ARCUBE["bench"]["n_objects"],
+        beliefs=ARCUBE["bench"]["beliefs"],
+        reference_beliefs=ARCUBE["bench"]["reference_beliefs"],
+        detection_noise=ARCUBE["detection_noise"],
+    shell:
+        "python benchmarks/bench_arcube_planner.py --n-objects {params.n_objects}"
+        " --beliefs {params.beliefs} --reference-beliefs {params.reference_beliefs}"
+        " --detection-noise {params.detection_noise} --threads {threads}"
+        " --output {output} > {log} 2>&1"
