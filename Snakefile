@@ -1,7 +1,6 @@
 # psr-workbench: config -> Snakemake DAG -> psrcore -> results/ (ARCHITECTURE.md).
 from snakemake.utils import min_version, validate
 
-
 min_version("9.20")
 
 

@@ -27,7 +27,7 @@ def _beliefs_from_runs(planner, world, n_beliefs, seed=0):
         [(_, run)] = run_trials(world, planner, 1, seed + trial)
         belief = planner.initial_belief()
         beliefs.append(belief)
-        for action, outcome in zip(run.actions, run.outcomes):
+        for action, outcome in zip(run.actions, run.outcomes, strict=True):
             belief = planner.update(belief, action, outcome)
             beliefs.append(belief)
         trial += 1
@@ -60,7 +60,9 @@ def main(argv=None):
         planner.select_action(beliefs[0], None)  # warm-up
         fast, _ = _time_each(lambda b: planner.select_action(b, None), beliefs)
         subset = beliefs[: args.reference_beliefs]
-        reference, _ = _time_each(lambda b: int(np.argmax(information_gains_loop(world, b))), subset)
+        reference, _ = _time_each(
+            lambda b: int(np.argmax(information_gains_loop(world, b))), subset
+        )
         max_gain_error = max(
             float(np.abs(planner.information_gains(b) - information_gains_loop(world, b)).max())
             for b in subset[:1]

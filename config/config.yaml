@@ -9,7 +9,7 @@ arcube:
   seeds: [0, 1]
   trials: 10
   detection_noise: 0.05
-  entropy_threshold: 0.05
+  entropy_threshold: 0.01
   max_actions: 30
   lookahead_depth: 2
   fig5:

@@ -170,6 +170,15 @@ class ARCubeWorld:
         self.n_outcomes = np.array(
             [N_TAGS * N_TAGS if self.is_view_action(a) else 2 for a in range(self.n_actions)]
         )
+        # lookup tables for grouped_joint_outcome_probabilities
+        self._previous_aspect = np.argsort(self.next_aspect, axis=1)  # inverse permutations
+        self._view_actions = np.flatnonzero([self.is_view_action(a) for a in range(self.n_actions)])
+        self._binary_actions = np.flatnonzero(
+            [not self.is_view_action(a) for a in range(self.n_actions)]
+        )
+        self._binary_status = np.stack(
+            [self._status_after(a).astype(float) for a in self._binary_actions]
+        )
 
     def _build_noise(self):
         epsilon = self.detection_noise
@@ -245,6 +254,47 @@ class ARCubeWorld:
         converged = np.einsum("ox,ox->o", belief_after, self._status_after(action, objects))
         mass = belief_after.sum(axis=1)
         return np.stack([mass - converged, converged], axis=1) @ self._flip.T
+
+    def grouped_joint_outcome_probabilities(self, belief, objects=None):
+        """P(o, z | a) for every action at once, grouped by outcome space.
+
+        Vectorised form of :meth:`joint_outcome_probabilities` (eq. 9's
+        numerator) for the planner's lookahead: the transition of each action is
+        applied to ``belief`` here, so pass the belief *before* the action.
+
+        Parameters
+        ----------
+        belief : ndarray of shape (n_rows, 24)
+            Joint belief over cubes and aspects before the action.
+        objects : ndarray of int, optional
+            The cubes the rows of ``belief`` refer to (default: all).
+
+        Returns
+        -------
+        list of (actions, predicted, joint)
+            One entry per outcome space: ``actions`` (ndarray of int, shape
+            (k,)), ``predicted`` (k, n_rows, 24), the beliefs after each
+            action's transition, and ``joint`` (k, n_rows, n_outcomes).
+        """
+        objects = np.arange(self.n_objects) if objects is None else np.asarray(objects)
+        n_rows = belief.shape[0]
+        groups = []
+        binary = self._binary_actions
+        if len(binary):
+            predicted = belief[:, self._previous_aspect[binary]].transpose(1, 0, 2)
+            converged = np.einsum("aox,aox->ao", predicted, self._binary_status[:, objects])
+            mass = predicted.sum(axis=2)
+            joint = np.stack([mass - converged, converged], axis=2) @ self._flip.T
+            groups.append((binary, predicted, joint))
+        views = self._view_actions
+        if len(views):
+            predicted = belief[:, self._previous_aspect[views]].transpose(1, 0, 2)
+            tiled = np.tile(objects, len(views))
+            joint = self._joint_view_probabilities(
+                predicted.reshape(len(views) * n_rows, -1), tiled
+            ).reshape(len(views), n_rows, -1)
+            groups.append((views, predicted, joint))
+        return groups
 
     def _joint_view_probabilities(self, belief_after, objects):
         """P(o, z_f, z_t) = sum_{f,t} C[z_f, f] W[o, f, t] C[z_t, t], flattened to (n, 169).

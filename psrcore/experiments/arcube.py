@@ -37,8 +37,9 @@ PAPER_FIG8 = pd.DataFrame(
 )
 
 
-def make_planner(n_objects, planner, seed, detection_noise, entropy_threshold, max_actions,
-                 lookahead_depth):
+def make_planner(
+    n_objects, planner, seed, detection_noise, entropy_threshold, max_actions, lookahead_depth
+):
     """World (cubes drawn from ``seed``) and planner for one sweep point."""
     world = ARCubeWorld(n_objects, detection_noise=detection_noise, random_state=seed)
     return world, MIPlanner(
@@ -71,13 +72,22 @@ def sweep_point_tables(n_objects, planner, seed, trials, **planner_params):
         trial_rows += [(trial, metric, values[metric]) for metric in TRIAL_METRICS]
         _LOG.info(
             "trial %d/%d: %d actions, recognised=%d, %.4f s planning",
-            trial + 1, trials, run.n_actions, values["recognised"], values["planning_time_s"],
+            trial + 1,
+            trials,
+            run.n_actions,
+            values["recognised"],
+            values["planning_time_s"],
         )
         actions = ["", *(world.actions[a] for a in run.actions)]
-        outcomes = ["", *(world.outcome_label(a, z) for a, z in zip(run.actions, run.outcomes))]
+        outcomes = [
+            "",
+            *(world.outcome_label(a, z) for a, z in zip(run.actions, run.outcomes, strict=True)),
+        ]
         times = [np.nan, *run.planning_times]
         for step, entropy_bits in enumerate(run.entropies):
-            step_rows.append((trial, step, actions[step], outcomes[step], entropy_bits, times[step]))
+            step_rows.append(
+                (trial, step, actions[step], outcomes[step], entropy_bits, times[step])
+            )
     point = {"experiment": EXPERIMENT, "method": planner, "n_objects": n_objects, "seed": seed}
     trial_table = pd.DataFrame(trial_rows, columns=["trial", "metric", "value"])
     step_table = pd.DataFrame(
@@ -97,9 +107,7 @@ def _mean_interval(values, confidence=0.95):
     values = np.asarray(values, dtype=float)
     if len(values) < 2 or np.all(values == values[0]):
         return values.mean(), values.mean()
-    return stats.t.interval(
-        confidence, len(values) - 1, loc=values.mean(), scale=stats.sem(values)
-    )
+    return stats.t.interval(confidence, len(values) - 1, loc=values.mean(), scale=stats.sem(values))
 
 
 def _wilson_interval(successes, n, confidence=0.95):
@@ -167,7 +175,13 @@ def fig5_table(n_objects, planner, seed, trial, **planner_params):
         {
             "step": np.arange(len(run.entropies)),
             "action": ["(start)", *(world.actions[a] for a in run.actions)],
-            "status": ["", *(world.outcome_label(a, z) for a, z in zip(run.actions, run.outcomes))],
+            "status": [
+                "",
+                *(
+                    world.outcome_label(a, z)
+                    for a, z in zip(run.actions, run.outcomes, strict=True)
+                ),
+            ],
         }
     )
     table = pd.concat([table, posterior], axis=1)
@@ -187,7 +201,7 @@ def plot_entropy_traces(step_table, n_trials, path):
     planners = sorted(step_table["method"].unique())
     fig, axes = plt.subplots(1, len(planners), figsize=(4.2 * len(planners), 3.4), sharey=True)
     axes = np.atleast_1d(axes)
-    for ax, planner in zip(axes, planners):
+    for ax, planner in zip(axes, planners, strict=True):
         rows = step_table[step_table["method"] == planner]
         for trial in sorted(rows["trial"].unique())[:n_trials]:
             trace = rows[rows["trial"] == trial]
@@ -215,13 +229,29 @@ def plot_scaling(summary, path):
             rows["mean_actions"] - rows["mean_actions_ci95_low"],
             rows["mean_actions_ci95_high"] - rows["mean_actions"],
         ]
-        ax_actions.errorbar(rows["n_objects"], rows["mean_actions"], yerr=errors,
-                            marker="o", capsize=3, label=planner)
+        ax_actions.errorbar(
+            rows["n_objects"],
+            rows["mean_actions"],
+            yerr=errors,
+            marker="o",
+            capsize=3,
+            label=planner,
+        )
         ax_time.plot(rows["n_objects"], rows["mean_planning_time_s"], marker="o", label=planner)
-    ax_actions.plot(PAPER_FIG8["n_objects"], PAPER_FIG8["paper_mean_actions"], "k--",
-                    marker="x", label="paper (greedy)")
-    ax_time.plot(PAPER_FIG8["n_objects"], PAPER_FIG8["paper_planning_time_s"], "k--",
-                 marker="x", label="paper (greedy)")
+    ax_actions.plot(
+        PAPER_FIG8["n_objects"],
+        PAPER_FIG8["paper_mean_actions"],
+        "k--",
+        marker="x",
+        label="paper (greedy)",
+    )
+    ax_time.plot(
+        PAPER_FIG8["n_objects"],
+        PAPER_FIG8["paper_planning_time_s"],
+        "k--",
+        marker="x",
+        label="paper (greedy)",
+    )
     for ax in (ax_actions, ax_time):
         ax.set_xscale("log")
         ax.set_xlabel("number of objects")

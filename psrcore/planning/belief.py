@@ -4,8 +4,9 @@ The belief is a joint distribution over objects and aspects. After each action
 the planner fuses the observed control-program status with Bayes' rule (eq. 7),
 and it chooses actions that maximise the mutual information between the object
 and the next status (eqs. 5, 6, 8, 9) -- or, looking further ahead than the
-paper, that minimise the expected object entropy after several steps (the
-multi-step planning the paper names as future work, §V).
+paper, that minimise the expected number of actions until the stopping rule
+(object entropy, eq. 4, below a threshold) is met, by expectimax over a short
+horizon (the multi-step planning the paper names as future work, §V).
 
 Departure from the paper: eq. 9 conditions on the maximum-likelihood aspect
 ``x_ML``; here the aspect is marginalised exactly under the joint belief, which
@@ -21,6 +22,7 @@ from psrcore.utils.random import make_rng
 
 POLICIES = ("greedy_mi", "lookahead_mi", "random")
 _LN2 = np.log(2.0)
+_PLAN_CACHE_SIZE = 16  # beliefs whose lookahead_mi action is memoised
 
 
 def _check_distribution(p, name, axis=None):
@@ -41,6 +43,25 @@ def _entropy_bits(p, axis=None):
     log_p = np.zeros_like(p)
     np.log(p, out=log_p, where=p > 0)
     return -(p * log_p).sum(axis=axis) / _LN2
+
+
+def _column_entropies(joint):
+    """P(z) and H(o | z) in bits for every column of joint tables P(o, z).
+
+    ``joint`` has shape (..., n_objects, n_outcomes) and the posterior entropy
+    of each status follows eqs. 4 and 7 without forming the posteriors:
+    ``H(o | z) = log2 P(z) - sum_o P(o, z) log2 P(o, z) / P(z)``.
+    Columns with ``P(z) = 0`` get entropy 0.
+    """
+    outcome_probabilities = joint.sum(axis=-2)
+    log_joint = np.zeros_like(joint)
+    np.log(joint, out=log_joint, where=joint > 0)
+    weighted = (joint * log_joint).sum(axis=-2)
+    entropies = np.zeros_like(outcome_probabilities)
+    positive = outcome_probabilities > 0
+    p = outcome_probabilities[positive]
+    entropies[positive] = np.maximum(np.log(p) - weighted[positive] / p, 0.0) / _LN2
+    return outcome_probabilities, entropies
 
 
 def bayes_update(prior, likelihood):
@@ -149,16 +170,23 @@ class MIPlanner:
         ``state_likelihood`` and ``step``.
     policy : {"greedy_mi", "lookahead_mi", "random"}, default="greedy_mi"
         ``greedy_mi``: the paper's eq. 6/8, argmax of I(o; z | a).
-        ``lookahead_mi``: argmin of the expected object entropy after
-        ``lookahead_depth`` actions, each later action chosen after seeing the
-        status before it (expectimax); its last step is the greedy MI.
+        ``lookahead_mi``: argmin of the expected number of actions until the
+        object entropy (eq. 4) falls below ``entropy_threshold``, by
+        expectimax over ``lookahead_depth`` actions with Bayes updates (eq. 7)
+        and each later action chosen after seeing the status before it. The
+        last level reads, for every action and status at once, the posterior
+        entropy from the same joint table ``P(o, z | a)`` as eq. 9; a branch
+        still unfinished there costs ``1 + H / information_rate``. Ties go to
+        the larger I(o; z | a) (eqs. 8-9).
         ``random``: a uniformly drawn action, as a baseline.
     entropy_threshold : float, default=0.05
         Stop once the object entropy (bits) falls below this.
     max_actions : int, default=30
         Step cap.
     lookahead_depth : int, default=2
-        Horizon of ``lookahead_mi`` (>= 2).
+        Horizon of ``lookahead_mi`` in actions (>= 1; 1 is the one-step,
+        stopping-aware rule). Each extra level multiplies the planning time by
+        roughly (number of likely statuses) x (number of actions).
     outcome_tolerance : float, default=1e-3
         ``lookahead_mi`` skips outcomes less likely than this when it expands
         the tree (the kept ones are renormalised).
@@ -166,6 +194,16 @@ class MIPlanner:
         ``lookahead_mi`` drops cubes whose probability is below this times the
         most likely cube's from the beliefs inside the tree (never from the
         belief the planner keeps).
+    information_rate : float, default=2.5
+        Bits of object entropy that ``lookahead_mi`` assumes each action
+        beyond its horizon removes (the leaf heuristic); about what a view
+        action gains on the ARcube worlds of the paper.
+
+    Notes
+    -----
+    ``lookahead_mi`` memoises the action it chose for the last few beliefs
+    (keyed by their bytes), so the uniform initial belief, identical in every
+    episode, is planned once per planner.
     """
 
     def __init__(
@@ -177,6 +215,7 @@ class MIPlanner:
         lookahead_depth=2,
         outcome_tolerance=1e-3,
         prune_tolerance=1e-4,
+        information_rate=2.5,
     ):
         if policy not in POLICIES:
             raise ValueError(f"policy={policy!r} must be one of {POLICIES}")
@@ -184,8 +223,18 @@ class MIPlanner:
             raise ValueError(f"entropy_threshold={entropy_threshold} must be > 0")
         if int(max_actions) < 1:
             raise ValueError(f"max_actions={max_actions} must be >= 1")
-        if int(lookahead_depth) < 2:
-            raise ValueError(f"lookahead_depth={lookahead_depth} must be >= 2")
+        if int(lookahead_depth) < 1:
+            raise ValueError(f"lookahead_depth={lookahead_depth} must be >= 1")
+        if not 0 <= outcome_tolerance < 1:
+            raise ValueError(f"outcome_tolerance={outcome_tolerance} must be in [0, 1)")
+        if not 0 <= prune_tolerance < 1:
+            raise ValueError(f"prune_tolerance={prune_tolerance} must be in [0, 1)")
+        try:
+            rate = float(information_rate)
+        except (TypeError, ValueError):
+            raise ValueError(f"information_rate={information_rate!r} must be a number") from None
+        if not (np.isfinite(rate) and rate > 0):
+            raise ValueError(f"information_rate={information_rate} must be a finite number > 0")
         self.world = world
         self.policy = policy
         self.entropy_threshold = float(entropy_threshold)
@@ -193,6 +242,8 @@ class MIPlanner:
         self.lookahead_depth = int(lookahead_depth)
         self.outcome_tolerance = float(outcome_tolerance)
         self.prune_tolerance = float(prune_tolerance)
+        self.information_rate = information_rate
+        self._plan_cache = {}  # bytes of a belief -> lookahead_mi action
 
     # --------------------------------------------------------------- beliefs
     def initial_belief(self):
@@ -217,33 +268,79 @@ class MIPlanner:
     def information_gains(self, belief, objects=None):
         """I(o; z | a) in bits for every action (eqs. 8-9), shape (n_actions,)."""
         gains = np.empty(self.world.n_actions)
-        for action in range(self.world.n_actions):
-            joint = self.world.joint_outcome_probabilities(
-                action, self.predict(belief, action), objects
-            )
-            gains[action] = _mutual_information_joint(joint)
+        for actions, _, joint in self.world.grouped_joint_outcome_probabilities(belief, objects):
+            gains[actions] = _mutual_information_joint(joint)
         return gains
 
-    def _expected_entropies(self, belief, depth, objects):
-        """E[H(o)] after ``depth`` actions for each first action (expectimax)."""
-        if depth == 1:
-            return _entropy_bits(belief.sum(axis=1)) - self.information_gains(belief, objects)
-        values = np.empty(self.world.n_actions)
-        for action in range(self.world.n_actions):
-            predicted = self.predict(belief, action)
-            joint = self.world.joint_outcome_probabilities(action, predicted, objects)
-            outcome_probabilities = joint.sum(axis=0)
-            likely = np.flatnonzero(outcome_probabilities >= self.outcome_tolerance)
-            kept = outcome_probabilities[likely]
-            value = 0.0
-            for outcome, probability in zip(likely, kept):
-                posterior = predicted * self.world.state_likelihood(action, outcome, objects)
-                posterior /= posterior.sum()
-                sub_belief, sub_objects = self._prune(posterior, objects)
-                best = self._expected_entropies(sub_belief, depth - 1, sub_objects).min()
-                value += probability * best
-            values[action] = value / kept.sum()
-        return values
+    def _action_costs(self, belief, objects, depth):
+        """Expected number of actions until the object entropy (eq. 4) < threshold.
+
+        Expectimax over ``depth`` actions: after action ``a`` and status ``z``
+        the belief is the Bayes posterior of eq. 7, and a branch ends (cost 0)
+        as soon as its object entropy is below ``entropy_threshold``. At the
+        last level the posterior entropy of every status is read straight from
+        the joint table ``P(o, z | a)`` that eq. 9 uses, ``H(o | z, a) =
+        log2 P(z | a) - sum_o P(o, z | a) log2 P(o, z | a) / P(z | a)``, all
+        actions and statuses at once; an unfinished leaf costs the heuristic
+        ``1 + H(o | z, a) / information_rate`` (at least one more action, then
+        ``information_rate`` bits per action).
+
+        Parameters
+        ----------
+        belief : ndarray of shape (n_rows, n_aspects)
+            Normalised joint belief over the cubes ``objects`` and aspects.
+        objects : ndarray of int or None
+            Cubes the rows refer to (None: all).
+        depth : int
+            Remaining horizon, >= 1.
+
+        Returns
+        -------
+        ndarray of shape (n_actions,)
+            Expected cost of each first action.
+        """
+        costs = np.empty(self.world.n_actions)
+        for actions, predicted, joint in self.world.grouped_joint_outcome_probabilities(
+            belief, objects
+        ):
+            outcome_probabilities, outcome_entropies = _column_entropies(joint)
+            unfinished = outcome_entropies >= self.entropy_threshold
+            if depth == 1:
+                heuristic = 1.0 + outcome_entropies / self.information_rate
+                costs[actions] = 1.0 + (outcome_probabilities * unfinished * heuristic).sum(axis=1)
+                continue
+            for k, action in enumerate(actions):
+                twin = self._equivalent_action(actions[:k], predicted[:k], action, predicted[k])
+                if twin is not None:
+                    costs[action] = costs[twin]
+                    continue
+                probabilities = outcome_probabilities[k]
+                likely = probabilities >= self.outcome_tolerance
+                value = 0.0
+                for outcome in np.flatnonzero(likely & unfinished[k]):
+                    posterior = predicted[k] * self.world.state_likelihood(action, outcome, objects)
+                    posterior /= posterior.sum()
+                    sub_belief, sub_objects = self._prune(posterior, objects)
+                    value += (
+                        probabilities[outcome]
+                        * self._action_costs(sub_belief, sub_objects, depth - 1).min()
+                    )
+                costs[action] = 1.0 + value / probabilities[likely].sum()
+        return costs
+
+    def _equivalent_action(self, earlier_actions, earlier_predicted, action, predicted):
+        """An earlier view action with the same predicted belief, or None.
+
+        View actions share one observation model (the (front, top) tags of the
+        aspect reached), so two of them that reach the same belief -- e.g. from
+        a belief uniform over aspects -- have the same value.
+        """
+        if not self.world.is_view_action(action):
+            return None
+        for other, other_predicted in zip(earlier_actions, earlier_predicted, strict=True):
+            if self.world.is_view_action(other) and np.array_equal(other_predicted, predicted):
+                return int(other)
+        return None
 
     def _prune(self, belief, objects):
         """Drop cubes below ``prune_tolerance`` x the most likely one; renormalise."""
@@ -259,10 +356,21 @@ class MIPlanner:
             return int(rng.integers(self.world.n_actions))
         if self.policy == "greedy_mi":
             return int(np.argmax(self.information_gains(belief)))
-        values = self._expected_entropies(belief, self.lookahead_depth, None)
-        # ties (e.g. every plan ends certain) go to the most informative next action
-        tied = np.flatnonzero(values <= values.min() + 1e-12)
-        return int(tied[np.argmax(self.information_gains(belief)[tied])])
+        # the policy is deterministic, so a belief met before (every episode
+        # starts from the same uniform one) reuses its plan
+        key = belief.tobytes()
+        if key in self._plan_cache:
+            return self._plan_cache[key]
+        sub_belief, sub_objects = self._prune(belief, None)
+        costs = self._action_costs(sub_belief, sub_objects, self.lookahead_depth)
+        # ties (e.g. equivalent views) go to the most informative next action
+        tied = np.flatnonzero(costs <= costs.min() + 1e-9)
+        if len(tied) > 1:
+            tied = tied[[np.argmax(self.information_gains(belief)[tied])]]
+        if len(self._plan_cache) >= _PLAN_CACHE_SIZE:
+            self._plan_cache.pop(next(iter(self._plan_cache)))
+        self._plan_cache[key] = int(tied[0])
+        return int(tied[0])
 
     # ------------------------------------------------------------ episodes
     def run(self, true_object, true_aspect, rng):

@@ -14,9 +14,9 @@ rule arcube_trials:
         f"results/logs/arcube_trials/{ARCUBE_SPACE.wildcard_pattern}.log",
     benchmark:
         f"results/benchmarks/arcube_trials/{ARCUBE_SPACE.wildcard_pattern}.tsv"
-    threads: 1
     conda:
         "../envs/psrcore.yaml"
+    threads: 1
     params:
         point=ARCUBE_SPACE.instance,
         trials=ARCUBE["trials"],
@@ -38,9 +38,9 @@ rule arcube_summary:
         trials="results/tables/arcube_trials.csv",
     log:
         "results/logs/arcube_summary.log",
-    threads: 1
     conda:
         "../envs/psrcore.yaml"
+    threads: 1
     script:
         "../scripts/arcube_summary.py"
 
@@ -55,9 +55,9 @@ rule arcube_fig5:
         table_md="results/tables/arcube_fig5_posterior.md",
     log:
         "results/logs/arcube_fig5.log",
-    threads: 1
     conda:
         "../envs/psrcore.yaml"
+    threads: 1
     params:
         run=ARCUBE["fig5"],
         planner_params=ARCUBE_PLANNER_PARAMS,
@@ -76,9 +76,9 @@ rule arcube_fig7:
         ),
     log:
         "results/logs/arcube_fig7.log",
-    threads: 1
     conda:
         "../envs/psrcore.yaml"
+    threads: 1
     params:
         trials=ARCUBE["fig7"]["trials"],
     script:
@@ -98,8 +98,8 @@ rule arcube_fig8:
         ),
     log:
         "results/logs/arcube_fig8.log",
-    threads: 1
     conda:
         "../envs/psrcore.yaml"
+    threads: 1
     script:
         "../scripts/arcube_fig8.py"

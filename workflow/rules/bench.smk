@@ -11,9 +11,9 @@ rule bench_arcube:
         "results/bench/arcube_planner.json",
     log:
         "results/logs/bench_arcube.log",
-    threads: 1
     conda:
         "../envs/psrcore.yaml"
+    threads: 1
     params:
         n_objects=ARCUBE["bench"]["n_objects"],
         beliefs=ARCUBE["bench"]["beliefs"],

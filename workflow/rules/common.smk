@@ -24,9 +24,7 @@ _require_member(
 ARCUBE_SPACE = Paramspace(
     pd.DataFrame(
         list(
-            itertools.product(
-                ARCUBE["n_objects"], ARCUBE["planners"], ARCUBE["seeds"]
-            )
+            itertools.product(ARCUBE["n_objects"], ARCUBE["planners"], ARCUBE["seeds"])
         ),
         columns=["n_objects", "planner", "seed"],
     )

@@ -64,8 +64,8 @@ properties:
         minimum: 1
       lookahead_depth:
         type: integer
-        minimum: 2
-        maximum: 4
+        minimum: 1
+        maximum: 3
       fig5:
         type: object
         additionalProperties: false

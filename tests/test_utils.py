@@ -1,0 +1,99 @@
+"""Plumbing: seeded generators, atomic pickle-free files, thread caps, tables."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+from threadpoolctl import threadpool_info
+
+from psrcore.utils import (
+    atomic_path,
+    limit_blas_threads,
+    load_npz,
+    make_rng,
+    save_json,
+    save_npz,
+    write_table,
+)
+
+
+def test_make_rng_is_deterministic_and_keyed():
+    assert make_rng(3, 1).random() == make_rng(3, 1).random()
+    assert make_rng(3, 1).random() != make_rng(3, 2).random()
+    assert make_rng(3).random() != make_rng(4).random()
+
+
+@pytest.mark.parametrize(
+    ("args", "error", "match"),
+    [
+        ((-1,), ValueError, "seed=-1 must be >= 0"),
+        ((1.5,), TypeError, "seed=1.5 must be an integer"),
+        ((1, -2), ValueError, r"keys\[0\]=-2 must be >= 0"),
+        ((True,), TypeError, "seed=True"),
+    ],
+)
+def test_make_rng_bad_seed(args, error, match):
+    with pytest.raises(error, match=match):
+        make_rng(*args)
+
+
+def test_atomic_path_leaves_nothing_on_failure(tmp_path):
+    target = tmp_path / "out.csv"
+    with pytest.raises(RuntimeError), atomic_path(target) as tmp:
+        tmp.write_text("half")
+        raise RuntimeError("interrupted")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_atomic_path_replaces_on_success(tmp_path):
+    target = tmp_path / "sub" / "out.png"
+    with atomic_path(target) as tmp:
+        assert tmp.suffix == ".png" and tmp.parent == target.parent
+        tmp.write_text("done")
+    assert target.read_text() == "done"
+    assert [p.name for p in target.parent.iterdir()] == ["out.png"]
+
+
+def test_npz_round_trip_with_sidecar(tmp_path):
+    path = tmp_path / "model.npz"
+    arrays = {"B_ao": np.arange(12.0).reshape(3, 4), "labels": np.array([1, 2, 3])}
+    save_npz(path, arrays, metadata={"seed": 7})
+    loaded, sidecar = load_npz(path)
+    for name, value in arrays.items():
+        np.testing.assert_array_equal(loaded[name], value)
+    assert sidecar["metadata"] == {"seed": 7}
+    assert sidecar["arrays"] == ["B_ao", "labels"]
+    assert "numpy" in sidecar["versions"]
+
+
+def test_npz_refuses_object_arrays_and_bad_suffix(tmp_path):
+    with pytest.raises(TypeError, match="needs pickle"):
+        save_npz(tmp_path / "x.npz", {"bad": np.array([{"a": 1}], dtype=object)})
+    with pytest.raises(ValueError, match="must end in '.npz'"):
+        save_npz(tmp_path / "x.npy", {"a": np.zeros(2)})
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_save_json(tmp_path):
+    save_json(tmp_path / "a.json", {"b": 1, "a": [1, 2]})
+    assert json.loads((tmp_path / "a.json").read_text()) == {"a": [1, 2], "b": 1}
+
+
+def test_write_table_csv_and_markdown(tmp_path):
+    frame = pd.DataFrame({"planner": ["greedy_mi", "random"], "value": [0.5, 1.0 / 3.0]})
+    write_table(frame, tmp_path / "t.csv", tmp_path / "t.md")
+    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "t.csv"), frame, atol=1e-6)
+    markdown = (tmp_path / "t.md").read_text().splitlines()
+    assert markdown[0].startswith("| planner") and "0.333333" in markdown[3]
+    with pytest.raises(TypeError, match="pandas.DataFrame"):
+        write_table([1, 2], tmp_path / "u.csv")
+
+
+def test_limit_blas_threads_caps_pools():
+    with limit_blas_threads(1):
+        assert all(pool["num_threads"] == 1 for pool in threadpool_info())
+    with pytest.raises(ValueError, match="threads=0 must be >= 1"):
+        limit_blas_threads(0)
+    with pytest.raises(TypeError, match="threads='2'"):
+        limit_blas_threads("2")

@@ -1,0 +1,135 @@
+"""The Snakemake workflow end to end on a tiny config in a temporary directory."""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+pytestmark = pytest.mark.workflow
+
+REPO = Path(__file__).resolve().parents[1]
+TINY = {
+    "arcube": {
+        "n_objects": [10, 12],
+        "planners": ["greedy_mi", "random"],
+        "seeds": [0],
+        "trials": 3,
+        "detection_noise": 0.05,
+        "entropy_threshold": 0.05,
+        "max_actions": 20,
+        "lookahead_depth": 2,
+        "fig5": {"n_objects": 10, "planner": "greedy_mi", "seed": 0, "trial": 0},
+        "fig7": {"n_objects": 10, "trials": 2},
+        "bench": {"n_objects": 10, "beliefs": 3, "reference_beliefs": 1},
+    }
+}
+SUMMARY_COLUMNS = [
+    "n_objects",
+    "planner",
+    "trials",
+    "recognition_rate",
+    "mean_actions",
+    "mean_planning_time_s",
+]
+
+
+def _workdir(root, config):
+    root.mkdir()
+    shutil.copy(REPO / "Snakefile", root)
+    for folder in ("workflow", "benchmarks"):
+        shutil.copytree(REPO / folder, root / folder)
+    (root / "config").mkdir()
+    (root / "config" / "config.yaml").write_text(yaml.safe_dump(config))
+    return root
+
+
+def _snakemake(workdir, *args):
+    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
+    return subprocess.run(
+        [sys.executable, "-m", "snakemake", *args],
+        cwd=workdir,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    workdir = _workdir(tmp_path_factory.mktemp("wf") / "run", TINY)
+    result = _snakemake(workdir, "--cores", "2")
+    assert result.returncode == 0, result.stderr[-3000:]
+    return workdir
+
+
+def test_all_targets_built(tiny_run):
+    results = tiny_run / "results"
+    summary = pd.read_csv(results / "tables" / "arcube_summary.csv")
+    assert list(summary.columns[:6]) == SUMMARY_COLUMNS
+    assert sorted(zip(summary["n_objects"], summary["planner"], strict=True)) == [
+        (10, "greedy_mi"),
+        (10, "random"),
+        (12, "greedy_mi"),
+        (12, "random"),
+    ]
+    assert (summary["trials"] == 3).all()
+    greedy = summary[summary["planner"] == "greedy_mi"]
+    assert (greedy["recognition_rate"] == 1.0).all()
+    trials = pd.read_csv(results / "tables" / "arcube_trials.csv")
+    assert len(trials) == 2 * 2 * 3 * 6
+    assert (results / "tables" / "arcube_summary.md").read_text().split("|")[
+        1
+    ].strip() == "n_objects"
+    fig5 = pd.read_csv(results / "tables" / "arcube_fig5_posterior.csv")
+    assert fig5["entropy_bits"].iloc[-1] < 0.05
+    for figure in ("arcube_fig7_entropy.png", "arcube_fig8_scaling.png"):
+        assert (results / "figures" / figure).read_bytes()[:4] == b"\x89PNG"
+    bench = yaml.safe_load((results / "bench" / "arcube_planner.json").read_text())
+    assert bench["max_abs_gain_difference_bits"] < 1e-9
+    assert not list(results.rglob("*.tmp*"))
+
+
+def test_one_core_gives_identical_tables(tiny_run, tmp_path):
+    workdir = _workdir(tmp_path / "run1", TINY)
+    result = _snakemake(workdir, "--cores", "1", "arcube")
+    assert result.returncode == 0, result.stderr[-3000:]
+    for name in ("arcube_trials.csv", "arcube_fig5_posterior.csv"):
+        one, two = (pd.read_csv(d / "results" / "tables" / name) for d in (workdir, tiny_run))
+        if "metric" in one:
+            one, two = (t[t["metric"] != "planning_time_s"] for t in (one, two))
+        pd.testing.assert_frame_equal(one.reset_index(drop=True), two.reset_index(drop=True))
+
+
+def _with(path, value):
+    config = yaml.safe_load(yaml.safe_dump(TINY))
+    *parents, last = path
+    node = config
+    for key in parents:
+        node = node[key]
+    node[last] = value
+    return config
+
+
+@pytest.mark.parametrize(
+    ("config", "named"),
+    [
+        (_with(["arcube", "n_objects"], [0, 10]), "['arcube']['n_objects'][0]"),
+        (_with(["arcube", "planners"], ["greedy_mi", "oracle"]), "'oracle' is not one of"),
+        (_with(["arcube", "trails"], 3), "'trails' was unexpected"),
+        (_with(["arcube", "trials"], "ten"), "['arcube']['trials']"),
+        (_with(["arcube", "detection_noise"], 0.7), "['arcube']['detection_noise']"),
+        (_with(["arcube", "fig7", "n_objects"], 50), "arcube.fig7.n_objects=50"),
+    ],
+)
+def test_bad_config_stops_before_any_job(tmp_path, config, named):
+    workdir = _workdir(tmp_path / "bad", config)
+    result = _snakemake(workdir, "--cores", "1")
+    assert result.returncode != 0
+    assert named in result.stderr + result.stdout
+    assert not (workdir / "results").exists()
