@@ -191,13 +191,19 @@ def fig5_table(n_objects, planner, seed, trial, **planner_params):
     return table
 
 
-def plot_entropy_traces(step_table, n_trials, path):
-    """Paper Fig. 7: object entropy against actions executed, a line per trial."""
+def _pyplot():
+    """matplotlib.pyplot on the headless Agg backend, imported only when plotting."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    return plt
+
+
+def plot_entropy_traces(step_table, n_trials, path):
+    """Paper Fig. 7: object entropy against actions executed, a line per trial."""
+    plt = _pyplot()
     planners = sorted(step_table["method"].unique())
     fig, axes = plt.subplots(1, len(planners), figsize=(4.2 * len(planners), 3.4), sharey=True)
     axes = np.atleast_1d(axes)
@@ -208,6 +214,7 @@ def plot_entropy_traces(step_table, n_trials, path):
             ax.plot(trace["step"], trace["entropy_bits"], marker="o", label=f"trial {trial}")
         ax.set_title(f"{planner}, {rows['n_objects'].iloc[0]} objects")
         ax.set_xlabel("actions executed")
+        ax.xaxis.get_major_locator().set_params(integer=True)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("object entropy (bits)")
     axes[-1].legend(fontsize="small")
@@ -218,11 +225,7 @@ def plot_entropy_traces(step_table, n_trials, path):
 
 def plot_scaling(summary, path):
     """Paper Fig. 8 as a figure: mean actions and planning time against n_objects."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = _pyplot()
     fig, (ax_actions, ax_time) = plt.subplots(1, 2, figsize=(9, 3.6))
     for planner, rows in summary.groupby("planner"):
         errors = [
