@@ -166,8 +166,8 @@ class MIPlanner:
     Parameters
     ----------
     world : ARCubeWorld
-        Domain giving ``next_aspect``, ``joint_outcome_probabilities``,
-        ``state_likelihood`` and ``step``.
+        Domain giving ``next_aspect``, ``grouped_joint_outcome_probabilities``,
+        ``state_likelihood``, ``is_view_action`` and ``step``.
     policy : {"greedy_mi", "lookahead_mi", "random"}, default="greedy_mi"
         ``greedy_mi``: the paper's eq. 6/8, argmax of I(o; z | a).
         ``lookahead_mi``: argmin of the expected number of actions until the
