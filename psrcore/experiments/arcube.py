@@ -241,20 +241,10 @@ def plot_scaling(summary, path):
             label=planner,
         )
         ax_time.plot(rows["n_objects"], rows["mean_planning_time_s"], marker="o", label=planner)
-    ax_actions.plot(
-        PAPER_FIG8["n_objects"],
-        PAPER_FIG8["paper_mean_actions"],
-        "k--",
-        marker="x",
-        label="paper (greedy)",
-    )
-    ax_time.plot(
-        PAPER_FIG8["n_objects"],
-        PAPER_FIG8["paper_planning_time_s"],
-        "k--",
-        marker="x",
-        label="paper (greedy)",
-    )
+    for ax, column in ((ax_actions, "paper_mean_actions"), (ax_time, "paper_planning_time_s")):
+        ax.plot(
+            PAPER_FIG8["n_objects"], PAPER_FIG8[column], "k--", marker="x", label="paper (greedy)"
+        )
     for ax in (ax_actions, ax_time):
         ax.set_xscale("log")
         ax.set_xlabel("number of objects")

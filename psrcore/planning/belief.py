@@ -22,6 +22,7 @@ from psrcore.utils.random import make_rng
 
 POLICIES = ("greedy_mi", "lookahead_mi", "random")
 _LN2 = np.log(2.0)
+_TINY = np.finfo(float).tiny
 _PLAN_CACHE_SIZE = 16  # beliefs whose lookahead_mi action is memoised
 
 
@@ -39,10 +40,14 @@ def _check_distribution(p, name, axis=None):
 
 
 def _entropy_bits(p, axis=None):
-    """H(p) = -sum p log2 p without validation (the planner's hot path), 0 log 0 = 0."""
-    log_p = np.zeros_like(p)
-    np.log(p, out=log_p, where=p > 0)
-    return -(p * log_p).sum(axis=axis) / _LN2
+    """H(p) = -sum p log2 p without validation (the planner's hot path).
+
+    Zeros are lifted to the smallest normal float inside the log, so 0 log 0 = 0.
+    """
+    p_log_p = np.maximum(p, _TINY)
+    np.log(p_log_p, out=p_log_p)
+    p_log_p *= p
+    return -p_log_p.sum(axis=axis) / _LN2
 
 
 def _column_entropies(joint):
@@ -244,6 +249,7 @@ class MIPlanner:
         self.prune_tolerance = float(prune_tolerance)
         self.information_rate = information_rate
         self._plan_cache = {}  # bytes of a belief -> lookahead_mi action
+        self._keeps_aspect = np.all(world.next_aspect == np.arange(world.n_aspects), axis=1)
 
     # --------------------------------------------------------------- beliefs
     def initial_belief(self):
@@ -252,7 +258,9 @@ class MIPlanner:
         return np.full(shape, 1.0 / np.prod(shape))
 
     def predict(self, belief, action):
-        """Belief after the action's deterministic aspect transition."""
+        """Belief after the action's deterministic aspect transition (``belief`` if none)."""
+        if self._keeps_aspect[action]:
+            return belief
         predicted = np.empty_like(belief)
         predicted[:, self.world.next_aspect[action]] = belief
         return predicted
@@ -267,9 +275,14 @@ class MIPlanner:
     # -------------------------------------------------------- action values
     def information_gains(self, belief, objects=None):
         """I(o; z | a) in bits for every action (eqs. 8-9), shape (n_actions,)."""
+        # one action at a time: on full-size beliefs this beats the batched
+        # grouped_joint_outcome_probabilities, whose large temporaries miss the cache
         gains = np.empty(self.world.n_actions)
-        for actions, _, joint in self.world.grouped_joint_outcome_probabilities(belief, objects):
-            gains[actions] = _mutual_information_joint(joint)
+        for action in range(self.world.n_actions):
+            joint = self.world.joint_outcome_probabilities(
+                action, self.predict(belief, action), objects
+            )
+            gains[action] = _mutual_information_joint(joint)
         return gains
 
     def _action_costs(self, belief, objects, depth):

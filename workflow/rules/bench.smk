@@ -13,7 +13,8 @@ rule bench_arcube:
         "results/logs/bench_arcube.log",
     conda:
         "../envs/psrcore.yaml"
-    threads: 1
+    # all the cores: nothing else runs beside the timed code
+    threads: workflow.cores
     params:
         n_objects=ARCUBE["bench"]["n_objects"],
         beliefs=ARCUBE["bench"]["beliefs"],
