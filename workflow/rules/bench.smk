@@ -25,3 +25,16 @@ rule bench_arcube:
         " --beliefs {params.beliefs} --reference-beliefs {params.reference_beliefs}"
         " --detection-noise {params.detection_noise} --threads {threads}"
         " --output {output} > {log} 2>&1"
+
+
+rule bench_tpsr:
+    output:
+        "results/bench/tpsr.json",
+    log:
+        "results/logs/bench_tpsr.log",
+    conda:
+        "../envs/psrcore.yaml"
+    # all the cores: nothing else runs beside the timed code
+    threads: workflow.cores
+    shell:
+        "python benchmarks/bench_tpsr.py --threads {threads} --output {output} > {log} 2>&1"

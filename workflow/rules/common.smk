@@ -72,4 +72,4 @@ def arcube_targets():
 
 
 def bench_targets():
-    return ["results/bench/arcube_planner.json"]
+    return ["results/bench/arcube_planner.json", "results/bench/tpsr.json"]

@@ -1,0 +1,204 @@
+"""Action-observation trajectories and the suffix algorithm (paper 000, §III-B).
+
+Time indexing (``ARCHITECTURE.md``): at step t the agent takes ``actions[t]``
+and then receives ``observations[t]``; ``labels[t]`` is the ground truth after
+step t and is never an input to learning.
+"""
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from psrcore.utils.io import load_npz, save_npz
+
+
+def _as_array(value, name, kinds):
+    array = np.asarray(value)
+    if array.dtype.kind not in kinds:
+        expected = {"iu": "integers", "iuf": "numbers", "f": "floats"}.get(kinds, kinds)
+        raise TypeError(f"{name} must hold {expected}, got dtype {array.dtype}")
+    if array.dtype.kind == "f" and not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be finite (found NaN or inf)")
+    return array
+
+
+class Trajectory:
+    """One run of actions, observations and (optionally) ground-truth labels.
+
+    Parameters
+    ----------
+    actions : array_like of int, shape (n_steps,)
+        Discrete action indices, >= 0.
+    observations : array_like, shape (n_steps,) or (n_steps, n_features)
+        Discrete observation indices (1-D int) or continuous feature vectors.
+    labels : array_like, shape (n_steps,) or (n_steps, n_labels), optional
+        Ground truth after each step (e.g. the marker angle from vision).
+    """
+
+    def __init__(self, actions, observations, labels=None):
+        actions = _as_array(actions, "actions", "iu")
+        if actions.ndim != 1 or len(actions) == 0:
+            raise ValueError(f"actions must be a non-empty 1-D array, got shape {actions.shape}")
+        if actions.min() < 0:
+            raise ValueError(f"actions must be >= 0, got {actions.min()}")
+        observations = _as_array(observations, "observations", "iuf")
+        if observations.ndim not in (1, 2) or len(observations) != len(actions):
+            raise ValueError(
+                f"observations must have shape ({len(actions)},) or ({len(actions)}, n_features),"
+                f" got {observations.shape}"
+            )
+        if observations.ndim == 1 and observations.dtype.kind == "f":
+            raise TypeError("1-D observations are discrete symbols and must be integers")
+        if labels is not None:
+            labels = _as_array(labels, "labels", "iuf")
+            if len(labels) != len(actions) or labels.ndim not in (1, 2):
+                raise ValueError(
+                    f"labels must have {len(actions)} rows (one per step), got shape {labels.shape}"
+                )
+        self.actions = actions.astype(np.int64)
+        self.observations = observations
+        self.labels = labels
+
+    def __len__(self):
+        return len(self.actions)
+
+    @property
+    def discrete(self):
+        """True if the observations are symbols (1-D integers)."""
+        return self.observations.ndim == 1
+
+    def __repr__(self):
+        return (
+            f"Trajectory(n_steps={len(self)}, observations={self.observations.shape}, "
+            f"labels={None if self.labels is None else self.labels.shape})"
+        )
+
+
+def as_trajectory_list(trajectories):
+    """Accept one Trajectory or a non-empty list of them with consistent observations."""
+    if isinstance(trajectories, Trajectory):
+        trajectories = [trajectories]
+    trajectories = list(trajectories)
+    if not trajectories or not all(isinstance(t, Trajectory) for t in trajectories):
+        raise TypeError("expected a Trajectory or a non-empty list of Trajectory objects")
+    shapes = {t.observations.shape[1:] for t in trajectories}
+    if len(shapes) != 1:
+        raise ValueError(f"all trajectories must have the same observation shape, got {shapes}")
+    return trajectories
+
+
+@dataclass(frozen=True)
+class Windows:
+    """Training sequences of the suffix algorithm: windows of ``2 m`` steps.
+
+    Window ``w`` covers steps ``start[w] .. start[w] + 2m - 1`` of trajectory
+    ``trajectory[w]``; its indicative part (history) is the first ``m`` steps,
+    its characteristic part (test) the last ``m``, and its middle pair
+    ``a_t o_t`` is step ``start[w] + m`` (the first step of the test). Each
+    window overlaps the next by all but one step; ``successor[w]`` is the index
+    of that next window in the same trajectory, or -1.
+    """
+
+    m: int
+    actions: np.ndarray  # (n_windows, 2m)
+    observations: np.ndarray  # (n_windows, 2m) or (n_windows, 2m, n_features)
+    labels: np.ndarray | None  # (n_windows, 2m, ...) or None
+    trajectory: np.ndarray  # (n_windows,)
+    start: np.ndarray  # (n_windows,)
+
+    def __len__(self):
+        return len(self.start)
+
+    @property
+    def successor(self):
+        following = np.arange(1, len(self) + 1)
+        same = np.zeros(len(self), dtype=bool)
+        same[:-1] = self.trajectory[1:] == self.trajectory[:-1]
+        return np.where(same, following, -1)
+
+    @property
+    def middle_action(self):
+        return self.actions[:, self.m]
+
+    @property
+    def middle_observation(self):
+        return self.observations[:, self.m]
+
+
+def suffix_windows(trajectories, m):
+    """Cut trajectories into overlapping windows of ``2 m`` steps (suffix algorithm [21]).
+
+    Parameters
+    ----------
+    trajectories : Trajectory or list of Trajectory
+    m : int
+        Length of the indicative and of the characteristic part (paper: 5).
+
+    Returns
+    -------
+    Windows
+    """
+    trajectories = as_trajectory_list(trajectories)
+    if isinstance(m, bool) or not isinstance(m, int | np.integer) or m < 1:
+        raise ValueError(f"m={m!r} must be an integer >= 1")
+    parts = {"actions": [], "observations": [], "labels": [], "trajectory": [], "start": []}
+    with_labels = all(t.labels is not None for t in trajectories)
+    for index, trajectory in enumerate(trajectories):
+        n_windows = len(trajectory) - 2 * m + 1
+        if n_windows <= 0:
+            continue
+        steps = np.arange(n_windows)[:, None] + np.arange(2 * m)
+        parts["actions"].append(trajectory.actions[steps])
+        parts["observations"].append(trajectory.observations[steps])
+        if with_labels:
+            parts["labels"].append(trajectory.labels[steps])
+        parts["trajectory"].append(np.full(n_windows, index))
+        parts["start"].append(np.arange(n_windows))
+    if not parts["start"]:
+        longest = max(len(t) for t in trajectories)
+        raise ValueError(f"no trajectory has 2m={2 * m} steps (longest: {longest})")
+    return Windows(
+        m=int(m),
+        actions=np.concatenate(parts["actions"]),
+        observations=np.concatenate(parts["observations"]),
+        labels=np.concatenate(parts["labels"]) if with_labels else None,
+        trajectory=np.concatenate(parts["trajectory"]),
+        start=np.concatenate(parts["start"]),
+    )
+
+
+def save_trajectories(path, trajectories, metadata=None):
+    """Save trajectories to one ``.npz`` (+ JSON sidecar), atomically and without pickle."""
+    trajectories = as_trajectory_list(trajectories)
+    arrays, lengths = {}, []
+    for k, trajectory in enumerate(trajectories):
+        arrays[f"actions_{k}"] = trajectory.actions
+        arrays[f"observations_{k}"] = trajectory.observations
+        if trajectory.labels is not None:
+            arrays[f"labels_{k}"] = trajectory.labels
+        lengths.append(len(trajectory))
+    info = {"n_trajectories": len(trajectories), "lengths": lengths, **(metadata or {})}
+    json.dumps(info)  # fail before writing if the metadata is not JSON-serialisable
+    save_npz(path, arrays, metadata=info)
+
+
+def load_trajectories(path):
+    """Load trajectories written by :func:`save_trajectories`; returns a list."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"no trajectory file at {path}")
+    arrays, sidecar = load_npz(path)
+    count = sidecar.get("metadata", {}).get("n_trajectories")
+    if count is None:
+        count = sum(name.startswith("actions_") for name in arrays)
+    try:
+        return [
+            Trajectory(
+                arrays[f"actions_{k}"], arrays[f"observations_{k}"], arrays.get(f"labels_{k}")
+            )
+            for k in range(count)
+        ]
+    except KeyError as missing:
+        raise ValueError(f"{path} is not a trajectory file: missing array {missing}") from None

@@ -1,0 +1,53 @@
+"""k-means discretisation of observations into symbols (paper 000, §IV-B: 12 clusters)."""
+
+import numbers
+
+import numpy as np
+from sklearn.base import BaseEstimator, ClusterMixin
+from sklearn.cluster import KMeans
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+
+class Symbolizer(ClusterMixin, BaseEstimator):
+    """Map continuous observations to the index of their nearest k-means centre.
+
+    Parameters
+    ----------
+    n_symbols : int, default=12
+        Number of clusters (observation symbols).
+    n_init : int, default=10
+        k-means restarts.
+    random_state : int, default=0
+        Seed of the k-means initialisation.
+
+    Attributes
+    ----------
+    cluster_centers_ : ndarray of shape (n_symbols, n_features)
+    labels_ : ndarray of shape (n_samples,)
+        Symbol of each training observation.
+    """
+
+    def __init__(self, n_symbols=12, n_init=10, random_state=0):
+        self.n_symbols = n_symbols
+        self.n_init = n_init
+        self.random_state = random_state
+
+    def fit(self, X, y=None):
+        """Cluster the observations ``X`` of shape (n_samples, n_features)."""
+        X = validate_data(self, X, dtype=np.float64)
+        if isinstance(self.n_symbols, bool) or not isinstance(self.n_symbols, numbers.Integral):
+            raise TypeError(f"n_symbols={self.n_symbols!r} must be an integer")
+        if not 1 <= self.n_symbols <= len(X):
+            raise ValueError(f"n_symbols={self.n_symbols} must be in [1, n_samples={len(X)}]")
+        self._kmeans = KMeans(
+            n_clusters=self.n_symbols, n_init=self.n_init, random_state=self.random_state
+        ).fit(X)
+        self.cluster_centers_ = self._kmeans.cluster_centers_
+        self.labels_ = self._kmeans.labels_
+        return self
+
+    def predict(self, X):
+        """Symbol (nearest centre index) of each observation."""
+        check_is_fitted(self, "cluster_centers_")
+        X = validate_data(self, X, dtype=np.float64, reset=False)
+        return self._kmeans.predict(X)

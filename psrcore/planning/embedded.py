@@ -1,0 +1,236 @@
+"""Planning on embedded PSR states (paper 000, §III-C and §IV-C).
+
+The PSR state space B has no semantics of its own, so it is populated with
+labelled states: training sequences are filtered step-wise from 2 to 10 steps
+(eq. 15), every intermediate state is recorded and labelled with the label of
+its last step, ``l(b(s_i)) = o*_m``. Successive states of one sequence give
+the per-action transitions; a state's own transition and those of its
+nearest neighbours stand for the dynamics near it ("similar states are
+geometrically close neighbours").
+
+Uncertainty is the label spread over the k nearest neighbours,
+``r(b) = 1/|N(b)| sum_{b' in N(b)} |l(b) - l(b')|``. Rewards are +100 in goal
+states (goal given as a predicate on labels) and -1000 where r(b) exceeds a
+threshold. Value iteration with discount gamma gives
+``Q(i, a) = R(i) + gamma mean_{j in succ(N(i), a)} V(j)`` and
+``V(i) = max_a Q(i, a)``; goal states are terminal (``V = R``). The greedy
+policy acts from the embedded state nearest to the current filtered state.
+"""
+
+import numbers
+
+import numpy as np
+from sklearn.neighbors import NearestNeighbors
+
+from psrcore.data import as_trajectory_list
+from psrcore.utils.io import load_npz, save_npz
+
+_ARRAYS = ("states", "labels", "actions", "successors")
+
+
+class BeliefSpace:
+    """Embedded PSR states with labels, uncertainty, value iteration and a greedy policy.
+
+    Parameters
+    ----------
+    n_neighbors : int, default=10
+        k of the neighbourhood N(b) used for r(b) and for pooled transitions.
+    uncertainty_threshold : float, default=10.0
+        States with r(b) above this get ``uncertainty_reward`` (label units).
+    goal_reward, uncertainty_reward : float, default=100.0, -1000.0
+    discount : float, default=0.9
+        gamma of value iteration.
+    min_steps, max_steps : int, default=2, 10
+        Filtered sequence lengths recorded when populating.
+    tolerance : float, default=1e-6
+        Value iteration stops when no value changes by more than this.
+    max_iterations : int, default=1000
+
+    Attributes
+    ----------
+    states_ : ndarray of shape (n_states, rank)
+    labels_ : ndarray of shape (n_states,) or (n_states, n_labels)
+    actions_ : ndarray of shape (n_states,)
+        Action that leads from each state to its successor (-1: none).
+    successors_ : ndarray of shape (n_states,)
+        Index of the next state of the same sequence (-1: none).
+    spread_ : ndarray of shape (n_states,)
+        r(b) of every state.
+    values_, q_values_ : ndarray
+        After :meth:`plan`: V (n_states,) and Q (n_states, n_actions).
+    """
+
+    def __init__(
+        self,
+        n_neighbors=10,
+        uncertainty_threshold=10.0,
+        goal_reward=100.0,
+        uncertainty_reward=-1000.0,
+        discount=0.9,
+        min_steps=2,
+        max_steps=10,
+        tolerance=1e-6,
+        max_iterations=1000,
+    ):
+        self.n_neighbors = n_neighbors
+        self.uncertainty_threshold = uncertainty_threshold
+        self.goal_reward = goal_reward
+        self.uncertainty_reward = uncertainty_reward
+        self.discount = discount
+        self.min_steps = min_steps
+        self.max_steps = max_steps
+        self.tolerance = tolerance
+        self.max_iterations = max_iterations
+
+    # ------------------------------------------------------------ building
+    def populate(self, model, trajectories, stride=1):
+        """Filter windows of every trajectory from 2 to ``max_steps`` steps (eq. 15).
+
+        All start points ``0, stride, 2 stride, ...`` are filtered in parallel
+        (one batched eq. 16 update per step). Needs labels on the trajectories.
+        """
+        trajectories = as_trajectory_list(trajectories)
+        if any(t.labels is None for t in trajectories):
+            raise ValueError("populate needs trajectories with labels (the vision ground truth)")
+        if not 1 <= self.min_steps <= self.max_steps:
+            raise ValueError(
+                f"min_steps={self.min_steps} and max_steps={self.max_steps} need "
+                "1 <= min_steps <= max_steps"
+            )
+        parts = [self._filter_starts(model, t, stride) for t in trajectories]
+        offsets = np.cumsum([0] + [len(p[0]) for p in parts[:-1]])
+        successors = [
+            np.where(p[3] >= 0, p[3] + offset, -1) for p, offset in zip(parts, offsets, strict=True)
+        ]
+        return self.embed(
+            np.concatenate([p[0] for p in parts]),
+            np.concatenate([p[1] for p in parts]),
+            np.concatenate([p[2] for p in parts]),
+            np.concatenate(successors),
+        )
+
+    def _filter_starts(self, model, trajectory, stride):
+        n_steps = self.max_steps
+        starts = np.arange(0, len(trajectory) - n_steps + 1, stride)
+        if len(starts) == 0:
+            raise ValueError(f"trajectory of {len(trajectory)} steps is shorter than max_steps")
+        b = np.tile(model.initial_state(), (len(starts), 1))
+        recorded, labels, actions = [], [], []
+        for k in range(n_steps):
+            step = starts + k
+            weights = model.observation_weights(trajectory.observations[step])  # (n, l)
+            B = np.einsum("nl,nlpq->npq", weights, model.B_ao_[trajectory.actions[step]])
+            b = np.einsum("npq,nq->np", B, b)  # eq. 16, then eq. 15's normalisation
+            norms = b @ model.b_inf_
+            if np.any(norms <= 0):
+                raise ValueError(f"normaliser b_inf @ b <= 0 while populating at step {k + 1}")
+            b = b / norms[:, None]
+            if k + 1 >= self.min_steps:
+                recorded.append(b)
+                labels.append(trajectory.labels[step])
+                next_step = np.minimum(step + 1, len(trajectory) - 1)
+                actions.append(np.where(k + 1 < n_steps, trajectory.actions[next_step], -1))
+        n_kept = len(recorded)
+        # state (k, start) is row k * len(starts) + start; its successor is row (k + 1, start)
+        index = np.arange(n_kept * len(starts)).reshape(n_kept, len(starts))
+        successors = np.full_like(index, -1)
+        successors[:-1] = index[1:]
+        return (
+            np.concatenate(recorded),
+            np.concatenate(labels),
+            np.concatenate(actions),
+            successors.ravel(),
+        )
+
+    def embed(self, states, labels, actions, successors):
+        """Use given embedded states (e.g. a hand-made chain): labels, transitions, r(b)."""
+        states = np.asarray(states, dtype=float)
+        if states.ndim != 2 or not np.all(np.isfinite(states)):
+            raise ValueError(f"states must be a finite 2-D array, got shape {states.shape}")
+        n_states = len(states)
+        labels, actions, successors = (np.asarray(x) for x in (labels, actions, successors))
+        for name, array in (("labels", labels), ("actions", actions), ("successors", successors)):
+            if len(array) != n_states:
+                raise ValueError(f"{name} must have {n_states} rows, got {len(array)}")
+        if np.any(successors >= n_states) or np.any((successors >= 0) != (actions >= 0)):
+            raise ValueError(
+                "successors must index states, with an action exactly where one exists"
+            )
+        if isinstance(self.n_neighbors, bool) or not isinstance(self.n_neighbors, numbers.Integral):
+            raise TypeError(f"n_neighbors={self.n_neighbors!r} must be an integer")
+        if not 1 <= self.n_neighbors <= n_states:
+            raise ValueError(f"n_neighbors={self.n_neighbors} must be in [1, n_states={n_states}]")
+        self.states_, self.labels_ = states, labels
+        self.actions_, self.successors_ = actions.astype(int), successors.astype(int)
+        self.n_actions_ = int(self.actions_.max()) + 1
+        self._index = NearestNeighbors(n_neighbors=self.n_neighbors).fit(states)
+        self._neighbors = self._index.kneighbors(states, return_distance=False)  # includes self
+        label_rows = labels.reshape(n_states, -1).astype(float)
+        differences = label_rows[self._neighbors] - label_rows[:, None, :]
+        self.spread_ = np.linalg.norm(differences, axis=2).mean(axis=1)  # r(b)
+        return self
+
+    # ------------------------------------------------------------ planning
+    def rewards(self, goal):
+        """+goal_reward where ``goal(labels)`` holds, uncertainty_reward where r(b) is high."""
+        is_goal = np.asarray(goal(self.labels_), dtype=bool).reshape(-1)
+        if is_goal.shape != (len(self.states_),):
+            raise ValueError("goal(labels) must return one boolean per embedded state")
+        reward = np.zeros(len(self.states_))
+        reward[self.spread_ > self.uncertainty_threshold] = self.uncertainty_reward
+        reward[is_goal] = self.goal_reward
+        return reward, is_goal
+
+    def plan(self, goal):
+        """Value iteration for the goal predicate on labels; fills values_ and q_values_."""
+        if not 0 <= self.discount < 1:
+            raise ValueError(f"discount={self.discount} must be in [0, 1)")
+        reward, terminal = self.rewards(goal)
+        # pooled transitions: successors of the neighbours that took each action
+        neighbour_actions = self.actions_[self._neighbors]  # (n, k)
+        neighbour_next = self.successors_[self._neighbors]  # (n, k)
+        masks = neighbour_actions[None] == np.arange(self.n_actions_)[:, None, None]  # (A, n, k)
+        counts = masks.sum(axis=2)  # (A, n)
+        available = counts > 0
+        values = reward.copy()
+        for _ in range(self.max_iterations):
+            expected = (masks * values[neighbour_next]).sum(axis=2) / np.maximum(counts, 1)
+            q = np.where(available, reward + self.discount * expected, -np.inf)
+            best = q.max(axis=0)
+            new_values = np.where(terminal | ~available.any(axis=0), reward, best)
+            converged = np.max(np.abs(new_values - values)) <= self.tolerance
+            values = new_values
+            if converged:
+                break
+        self.values_, self.q_values_ = values, q.T
+        return self
+
+    def nearest(self, b):
+        """Index of the embedded state closest to the PSR state ``b``."""
+        b = np.asarray(b, dtype=float).reshape(1, -1)
+        return int(self._index.kneighbors(b, n_neighbors=1, return_distance=False)[0, 0])
+
+    def policy(self, b):
+        """Greedy action from the nearest embedded state (after :meth:`plan`)."""
+        if not hasattr(self, "q_values_"):
+            raise RuntimeError("call plan(goal) before policy(b)")
+        q = self.q_values_[self.nearest(b)]
+        if not np.isfinite(q).any():
+            raise ValueError("no action is known from the nearest embedded state")
+        return int(np.argmax(q))
+
+    # ------------------------------------------------------------ files
+    def save(self, path):
+        """Embedded states, labels and transitions to ``.npz`` (+ JSON of the parameters)."""
+        arrays = {name: getattr(self, f"{name}_") for name in _ARRAYS}
+        parameters = {
+            k: v for k, v in vars(self).items() if not k.endswith("_") and not k.startswith("_")
+        }
+        save_npz(path, arrays, metadata={"parameters": parameters})
+
+    @classmethod
+    def load(cls, path):
+        """Rebuild a BeliefSpace written by :meth:`save` (call plan again for values)."""
+        arrays, sidecar = load_npz(path)
+        space = cls(**sidecar["metadata"]["parameters"])
+        return space.embed(*(arrays[name] for name in _ARRAYS))

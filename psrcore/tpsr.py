@@ -1,0 +1,315 @@
+"""Transformed predictive state representation with features (paper 000, §III-B, Alg. 1).
+
+Learning (Alg. 1, eqs. 12-14) from windows of the suffix algorithm:
+
+* indicative features ``phi_H`` of each window's history (first m steps) plus a
+  constant feature, whose unit vector is the normaliser ``e``;
+* characteristic features ``phi_T`` of its test (last m steps);
+* ``Sigma_H = mean phi_H`` (eq. 4), ``Sigma_TH = mean phi_T phi_H^T`` (eq. 5)
+  and its thin SVD ``U S V^T`` truncated to ``rank``;
+* ``b_star = S V^T e`` (eq. 12), ``b_inf^T = Sigma_H^T V S^-1`` (eq. 13);
+* ``B_ao = 1/|T_a| sum_{t in T_a} (U^T phi_T[t+1]) K(o_t, o)/Z_t phi_H[t]^T V S^-1``
+  (eq. 14) for every action ``a`` and observation kernel centre ``o``.
+
+Filtering (eqs. 15-16): ``B_t = sum_i K(o_t, o_i)/Z_t B_{a_t o_i}`` and
+``b <- B_t b / (b_inf^T B_t b)``.
+
+Features are either Gaussian kernels of the observations of a window (the
+baseline of [1], no actions) or the gap-weighted string kernel over the
+alternating action and observation symbols (§IV-B).
+"""
+
+import numbers
+
+import numpy as np
+from sklearn.base import BaseEstimator
+from sklearn.utils.validation import check_is_fitted
+
+from psrcore.data import as_trajectory_list, suffix_windows
+from psrcore.features import RBFFeatures, StringKernelFeatures, Symbolizer, gaussian_kernel
+from psrcore.features.rbf import resolve_bandwidth
+
+FEATURES = ("string", "rbf")
+OBSERVATION_KERNELS = ("rbf", "delta")
+
+
+def _check_int(name, value, low):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name}={value!r} must be an integer")
+    if value < low:
+        raise ValueError(f"{name}={value} must be >= {low}")
+
+
+def _check_choice(name, value, choices):
+    if value not in choices:
+        raise ValueError(f"{name}={value!r} must be one of {choices}")
+
+
+class TPSR(BaseEstimator):
+    """Transformed PSR learned with Alg. 1 of paper 000.
+
+    Parameters
+    ----------
+    rank : int or None, default=5
+        Dimension of the state; None keeps the fewest singular values of
+        ``Sigma_TH`` that hold ``energy`` of its squared Frobenius norm.
+    window : int, default=5
+        ``m``: steps in the history and in the test of a training window.
+    features : {"string", "rbf"}, default="string"
+        Indicative and characteristic features (§IV-B vs [1]).
+    n_centers : int, default=342
+        Sample windows used as feature kernel centres (paper: 342 of 1312).
+    n_symbols : int, default=12
+        k-means symbols for continuous observations in string features.
+    obs_kernel : {"rbf", "delta"}, default="rbf"
+        Observation kernel K of eqs. 14 and 16; "delta" needs discrete
+        observations and uses every distinct observation as a centre.
+    bandwidth : "median" or float, default="median"
+        Width of the Gaussian kernels (features and observations), the median
+        trick unless given.
+    n_observation_centers : int, default=12
+        Observation kernel centres (k-means centres) for ``obs_kernel="rbf"``.
+    decay : float, default=0.5
+        String-kernel decay lambda.
+    subsequence_length : int, default=3
+        String-kernel subsequence length p.
+    energy : float, default=0.99
+        Fraction used to pick the rank when ``rank=None``.
+    random_state : int, default=0
+        Seed for the centre choice and k-means.
+
+    Attributes
+    ----------
+    rank_ : int
+    singular_values_ : ndarray of shape (min(n_c, n_i),)
+    U_ : ndarray of shape (n_centers, rank_)
+    b_star_ : ndarray of shape (rank_,)
+    b_inf_ : ndarray of shape (rank_,)
+    B_ao_ : ndarray of shape (n_actions_, n_observation_centers, rank_, rank_)
+    observation_centers_ : ndarray
+        Observation kernel centres, shape (l,) for "delta", (l, n_features) for "rbf".
+    action_counts_ : ndarray of shape (n_actions_,)
+        Training windows with each middle action (|T_a|).
+    """
+
+    def __init__(
+        self,
+        rank=5,
+        window=5,
+        features="string",
+        n_centers=342,
+        n_symbols=12,
+        obs_kernel="rbf",
+        bandwidth="median",
+        n_observation_centers=12,
+        decay=0.5,
+        subsequence_length=3,
+        energy=0.99,
+        random_state=0,
+    ):
+        self.rank = rank
+        self.window = window
+        self.features = features
+        self.n_centers = n_centers
+        self.n_symbols = n_symbols
+        self.obs_kernel = obs_kernel
+        self.bandwidth = bandwidth
+        self.n_observation_centers = n_observation_centers
+        self.decay = decay
+        self.subsequence_length = subsequence_length
+        self.energy = energy
+        self.random_state = random_state
+
+    # ------------------------------------------------------------------ fit
+    def _validate_params(self, discrete):
+        if self.rank is not None:
+            _check_int("rank", self.rank, 1)
+        _check_int("window", self.window, 1)
+        _check_int("n_centers", self.n_centers, 1)
+        _check_choice("features", self.features, FEATURES)
+        _check_choice("obs_kernel", self.obs_kernel, OBSERVATION_KERNELS)
+        if self.obs_kernel == "delta" and not discrete:
+            raise ValueError("obs_kernel='delta' needs discrete (1-D integer) observations")
+        if not 0 < self.energy <= 1:
+            raise ValueError(f"energy={self.energy} must be in (0, 1]")
+
+    def fit(self, trajectories, y=None):
+        """Learn b_star, b_inf and B_ao from trajectories (Alg. 1)."""
+        trajectories = as_trajectory_list(trajectories)
+        discrete = trajectories[0].discrete
+        self._validate_params(discrete)
+        windows = suffix_windows(trajectories, self.window)
+        if self.n_centers > len(windows):
+            raise ValueError(
+                f"n_centers={self.n_centers} must be <= the number of windows={len(windows)}"
+            )
+        rng = np.random.default_rng(self.random_state)
+        steps = np.concatenate([t.observations for t in trajectories])
+        self.n_actions_ = int(max(t.actions.max() for t in trajectories)) + 1
+        self._fit_observation_encoding(steps, discrete)
+        phi_H, phi_T = self._fit_window_features(windows, rng)
+        self._fit_state_space(phi_H, phi_T)
+        self._fit_observation_kernel(steps)
+        self._fit_operators(windows, phi_H, phi_T)
+        return self
+
+    def _fit_observation_encoding(self, steps, discrete):
+        """Symbols (string features) and vectors (Gaussian kernels) of single observations."""
+        self.discrete_ = discrete
+        if discrete:
+            self.observation_values_ = np.unique(steps)
+            self.n_observation_symbols_ = int(steps.max()) + 1
+        if self.features == "string" and not discrete:
+            self.symbolizer_ = Symbolizer(self.n_symbols, random_state=self.random_state)
+            self.symbolizer_.fit(steps)
+            self.n_observation_symbols_ = self.n_symbols
+
+    def _observation_vectors(self, observations):
+        """Float vectors of observations: as given, or one-hot for discrete symbols."""
+        if not self.discrete_:
+            return np.asarray(observations, dtype=float)
+        return np.eye(self.n_observation_symbols_)[observations]
+
+    def _encode(self, actions, observations):
+        """Feature input of windows: symbol strings, or flattened observation vectors."""
+        n_windows = len(actions)
+        if self.features == "rbf":
+            return self._observation_vectors(observations).reshape(n_windows, -1)
+        if self.discrete_:
+            symbols = observations
+        else:
+            flat = observations.reshape(-1, observations.shape[-1])
+            symbols = self.symbolizer_.predict(flat).reshape(actions.shape)
+        strings = np.empty((n_windows, 2 * actions.shape[1]), dtype=np.int64)
+        strings[:, 0::2] = actions
+        strings[:, 1::2] = self.n_actions_ + symbols
+        return strings
+
+    def _fit_window_features(self, windows, rng):
+        m = self.window
+        history = self._encode(windows.actions[:, :m], windows.observations[:, :m])
+        test = self._encode(windows.actions[:, m:], windows.observations[:, m:])
+        self.center_windows_ = np.sort(rng.choice(len(windows), self.n_centers, replace=False))
+        if self.features == "rbf":
+            self.features_ = RBFFeatures(bandwidth=self.bandwidth)
+        else:
+            self.features_ = StringKernelFeatures(self.decay, self.subsequence_length)
+        self.features_.fit(history[self.center_windows_])
+        phi_H = self.features_.transform(history)
+        phi_H = np.hstack([phi_H, np.ones((len(phi_H), 1))])  # constant feature: e
+        return phi_H, self.features_.transform(test)
+
+    def _fit_state_space(self, phi_H, phi_T):
+        Sigma_H = phi_H.mean(axis=0)  # eq. 4
+        Sigma_TH = phi_T.T @ phi_H / len(phi_H)  # eq. 5
+        U, S, Vt = np.linalg.svd(Sigma_TH, full_matrices=False)
+        self.singular_values_ = S
+        if self.rank is None:
+            energy = np.cumsum(S**2) / np.sum(S**2)
+            rank = int(np.searchsorted(energy, self.energy) + 1)
+        elif self.rank > len(S):
+            raise ValueError(f"rank={self.rank} must be <= min(n_tests, n_histories)={len(S)}")
+        else:
+            rank = self.rank
+        if S[rank - 1] <= S[0] * 1e-12:
+            raise ValueError(f"rank={rank} exceeds the numerical rank of Sigma_TH")
+        self.rank_ = rank
+        self.U_ = U[:, :rank]
+        self._V_S_inv = Vt[:rank].T / S[:rank]  # V S^-1, (n_i, rank)
+        self.b_star_ = S[:rank] * Vt[:rank, -1]  # eq. 12 with e = the constant feature
+        self.b_inf_ = Sigma_H @ self._V_S_inv  # eq. 13
+
+    def _fit_observation_kernel(self, steps):
+        if self.obs_kernel == "delta":
+            self.observation_centers_ = self.observation_values_
+            return
+        vectors = self._observation_vectors(steps)
+        self.observation_bandwidth_ = resolve_bandwidth(self.bandwidth, vectors)
+        kmeans = Symbolizer(self.n_observation_centers, random_state=self.random_state)
+        self.observation_centers_ = kmeans.fit(vectors).cluster_centers_
+
+    def observation_weights(self, observations):
+        """K(o_t, o_i) / Z_t for each observation and kernel centre (eqs. 14, 16)."""
+        if self.obs_kernel == "delta":
+            kernel = (np.asarray(observations)[:, None] == self.observation_centers_).astype(float)
+        else:
+            vectors = self._observation_vectors(observations)
+            kernel = gaussian_kernel(
+                vectors, self.observation_centers_, self.observation_bandwidth_
+            )
+        Z = kernel.sum(axis=1, keepdims=True)
+        if np.any(Z <= 0):
+            bad = np.asarray(observations)[np.flatnonzero(Z[:, 0] <= 0)[0]]
+            raise ValueError(f"observation {bad!r} has zero kernel weight on every centre")
+        return kernel / Z
+
+    def _fit_operators(self, windows, phi_H, phi_T):
+        """Eq. 14 for all actions and observation centres at once."""
+        successor = windows.successor
+        has_next = successor >= 0
+        actions = windows.middle_action[has_next]
+        weights = self.observation_weights(windows.middle_observation[has_next])  # (w, l)
+        left = phi_T[successor[has_next]] @ self.U_  # U^T phi_T[t+1], (w, r)
+        right = phi_H[has_next] @ self._V_S_inv  # phi_H[t]^T V S^-1, (w, r)
+        self.action_counts_ = np.bincount(actions, minlength=self.n_actions_)
+        scale = 1.0 / np.maximum(self.action_counts_, 1)  # alpha_t^a = 1 / |T_a|
+        one_hot = np.eye(self.n_actions_)[actions] * scale  # (w, A)
+        action_weights = (one_hot[:, :, None] * weights[:, None, :]).reshape(len(actions), -1)
+        outer = (left[:, :, None] * right[:, None, :]).reshape(len(actions), -1)
+        n_centers, rank = len(self.observation_centers_), self.rank_
+        self.B_ao_ = (action_weights.T @ outer).reshape(self.n_actions_, n_centers, rank, rank)
+
+    # -------------------------------------------------------------- filter
+    def initial_state(self):
+        """b_star (eq. 12), normalised so that b_inf @ b == 1."""
+        check_is_fitted(self, "b_star_")
+        return self.b_star_ / self._normaliser(self.b_star_)
+
+    def _normaliser(self, b):
+        value = float(self.b_inf_ @ b)
+        if not value > 0:
+            raise ValueError(f"normaliser b_inf @ b = {value:.3g} must be > 0")
+        return value
+
+    def _check_action(self, action):
+        if not 0 <= action < self.n_actions_ or self.action_counts_[action] == 0:
+            raise ValueError(f"action {action} was never seen in training")
+
+    def update(self, b, action, observation):
+        """State after taking ``action`` and receiving ``observation`` (eqs. 15-16)."""
+        if not hasattr(self, "B_ao_"):
+            check_is_fitted(self, "B_ao_")
+        b = np.asarray(b, dtype=float)
+        if b.shape != (self.rank_,) or not np.isfinite(b).all():
+            raise ValueError(f"state must be a finite vector of shape ({self.rank_},)")
+        self._check_action(int(action))
+        observation = np.asarray(observation)
+        if observation.dtype.kind == "f" and not np.isfinite(observation).all():
+            raise ValueError("observation must be finite (found NaN or inf)")
+        weights = self.observation_weights(observation[None])[0]
+        rank = self.rank_
+        B = (weights @ self.B_ao_[int(action)].reshape(len(weights), -1)).reshape(rank, rank)
+        b_next = B @ b  # eq. 16 applied to b
+        return b_next / self._normaliser(b_next)  # eq. 15
+
+    def filter(self, trajectory):
+        """States after each step of ``trajectory``, shape (n_steps, rank_)."""
+        b = self.initial_state()
+        states = np.empty((len(trajectory), self.rank_))
+        for t, (action, observation) in enumerate(
+            zip(trajectory.actions, trajectory.observations, strict=True)
+        ):
+            b = self.update(b, action, observation)
+            states[t] = b
+        return states
+
+    def observation_distribution(self, b, action):
+        """P(o_i | a, b) over the observation centres: b_inf^T B_{a o_i} b, normalised."""
+        check_is_fitted(self, "B_ao_")
+        self._check_action(int(action))
+        scores = self.B_ao_[int(action)] @ np.asarray(b, dtype=float) @ self.b_inf_
+        scores = np.clip(scores, 0.0, None)
+        total = scores.sum()
+        if not total > 0:
+            raise ValueError(f"no observation has positive probability after action {action}")
+        return scores / total

@@ -1,0 +1,108 @@
+"""BeliefSpace: value iteration on embedded states, uncertainty and the greedy policy."""
+
+import numpy as np
+import pytest
+
+from psrcore.planning.embedded import BeliefSpace
+
+LEFT, RIGHT = 0, 1
+
+
+def _chain(n_positions=5, uncertain=()):
+    """Two embedded states per position on a line: one moves left, one moves right.
+
+    Labels are positions, except at ``uncertain`` positions where the twin gets
+    a label far away (an ambiguous region with a large spread r(b)).
+    """
+    states, labels, actions, successors = [], [], [], []
+    for position in range(n_positions):
+        for action, twin in ((LEFT, 0.0), (RIGHT, 0.01)):
+            states.append([position, twin])
+            label = position + (50.0 if position in uncertain and action == RIGHT else 0.0)
+            labels.append(label)
+            target = position - 1 if action == LEFT else position + 1
+            if 0 <= target < n_positions:
+                actions.append(action)
+                successors.append(2 * target + action)
+            else:
+                actions.append(-1)
+                successors.append(-1)
+    return np.array(states, float), np.array(labels), np.array(actions), np.array(successors)
+
+
+def test_value_iteration_on_a_chain_gives_discounted_goal_reward():
+    space = BeliefSpace(n_neighbors=2, discount=0.9, uncertainty_threshold=100.0)
+    space.embed(*_chain()).plan(goal=lambda labels: labels >= 4)
+    expected = 100.0 * 0.9 ** (4 - np.repeat(np.arange(5), 2))  # V(i) = gamma^(4-i) R_goal
+    np.testing.assert_allclose(space.values_, expected)
+    np.testing.assert_allclose(space.q_values_[0], [-np.inf, 0.9 * expected[2]])
+    assert all(space.policy([p, 0.0]) == RIGHT for p in range(4))
+
+
+def test_goal_on_the_left_reverses_the_policy():
+    space = BeliefSpace(n_neighbors=2, uncertainty_threshold=100.0)
+    space.embed(*_chain()).plan(goal=lambda labels: labels <= 0)
+    assert space.policy([3.0, 0.0]) == LEFT
+    assert space.values_[8] == pytest.approx(100.0 * 0.9**4)
+
+
+JUMP = 2
+
+
+def _chain_with_shortcut():
+    """The chain (positions 10 apart) plus a JUMP from position 0 through an ambiguous region.
+
+    The region X is two embedded states at one place whose labels disagree (-40 vs 0);
+    from X, RIGHT reaches the goal. JUMP, X, goal is 2 steps; the chain is 4.
+    """
+    states, labels, actions, successors = _chain()
+    states = states * [10.0, 1.0]
+    n = len(states)
+    goal_state = 9  # position 4, the RIGHT twin
+    extra_states = [[0.0, 0.02], [50.0, 50.0], [50.0, 50.01]]
+    return (
+        np.vstack([states, extra_states]),
+        np.r_[labels, 0.0, -40.0, 0.0],
+        np.r_[actions, JUMP, RIGHT, -1],
+        np.r_[successors, n + 1, goal_state, -1],
+    )
+
+
+@pytest.mark.parametrize(("threshold", "expected"), [(10.0, RIGHT), (1000.0, JUMP)])
+def test_policy_avoids_high_uncertainty_region(threshold, expected):
+    space = BeliefSpace(n_neighbors=3, uncertainty_threshold=threshold)
+    space.embed(*_chain_with_shortcut()).plan(goal=lambda labels: labels >= 4)
+    assert space.spread_[-2] > 10.0  # the ambiguous region
+    assert (space.values_[-2] < 0) == (threshold == 10.0)
+    assert space.policy([0.0, 0.0]) == expected
+    # following the policy from position 0 reaches the goal
+    state, visited = space.nearest([0.0, 0.0]), []
+    while space.labels_[state] < 4:
+        action = int(np.argmax(space.q_values_[state]))
+        matches = [j for j in space._neighbors[state] if space.actions_[j] == action]
+        state = space.successors_[matches[0]]
+        visited.append(state)
+        assert len(visited) <= 6
+
+
+def test_save_and_load_round_trip(tmp_path):
+    space = BeliefSpace(n_neighbors=2, discount=0.8).embed(*_chain())
+    space.save(tmp_path / "space.npz")
+    loaded = BeliefSpace.load(tmp_path / "space.npz")
+    assert loaded.discount == 0.8
+    np.testing.assert_array_equal(loaded.states_, space.states_)
+    np.testing.assert_array_equal(loaded.successors_, space.successors_)
+    goal = lambda labels: labels >= 4  # noqa: E731
+    np.testing.assert_allclose(loaded.plan(goal).values_, space.plan(goal).values_)
+
+
+def test_bad_input():
+    states, labels, actions, successors = _chain()
+    with pytest.raises(ValueError, match="labels must have 10 rows"):
+        BeliefSpace(n_neighbors=2).embed(states, labels[:3], actions, successors)
+    with pytest.raises(ValueError, match="n_neighbors=20 must be in"):
+        BeliefSpace(n_neighbors=20).embed(states, labels, actions, successors)
+    with pytest.raises(ValueError, match="discount=1.0"):
+        BeliefSpace(n_neighbors=2, discount=1.0).embed(*_chain()).plan(lambda x: x > 3)
+    with pytest.raises(RuntimeError, match="call plan"):
+        BeliefSpace(n_neighbors=2).embed(*_chain()).policy([0, 0])

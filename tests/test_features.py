@@ -1,0 +1,46 @@
+"""Symbolizer and RBF features; scikit-learn's estimator checks."""
+
+import numpy as np
+import pytest
+from sklearn.utils.estimator_checks import parametrize_with_checks
+
+from psrcore.features import RBFFeatures, Symbolizer, gaussian_kernel, median_bandwidth
+
+
+def test_median_bandwidth_hand_computed():
+    # points 0, 1, 3 on a line: distances 1, 3, 2 -> median 2
+    assert median_bandwidth(np.array([[0.0], [1.0], [3.0]])) == pytest.approx(2.0)
+    with pytest.raises(ValueError, match="median distance is 0"):
+        median_bandwidth(np.zeros((4, 2)))
+
+
+def test_rbf_features_hand_computed():
+    centres = np.array([[0.0, 0.0], [1.0, 1.0]])
+    features = RBFFeatures(bandwidth=1.0).fit(centres)
+    values = features.transform(np.array([[1.0, 0.0]]))
+    np.testing.assert_allclose(values, [[np.exp(-0.5), np.exp(-0.5)]])
+    np.testing.assert_allclose(gaussian_kernel(centres, centres, 2.0)[0, 1], np.exp(-2 / 8))
+    assert RBFFeatures().fit(centres).bandwidth_ == pytest.approx(np.sqrt(2))
+    with pytest.raises(ValueError, match="bandwidth=-1"):
+        RBFFeatures(bandwidth=-1).fit(centres)
+    with pytest.raises(ValueError, match="X has 3 features, but RBFFeatures is expecting 2"):
+        features.transform(np.zeros((1, 3)))
+
+
+def test_symbolizer_recovers_separated_clusters():
+    rng = np.random.default_rng(0)
+    centres = np.array([[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]])
+    truth = rng.integers(3, size=300)
+    X = centres[truth] + rng.normal(0, 0.5, (300, 2))
+    symbols = Symbolizer(n_symbols=3, random_state=1).fit(X).predict(X)
+    # the same partition up to a relabelling
+    assert len({(t, s) for t, s in zip(truth, symbols, strict=True)}) == 3
+    again = Symbolizer(n_symbols=3, random_state=1).fit(X).predict(X)
+    np.testing.assert_array_equal(symbols, again)
+    with pytest.raises(ValueError, match=r"n_symbols=400 must be in \[1, n_samples=300\]"):
+        Symbolizer(n_symbols=400).fit(X)
+
+
+@parametrize_with_checks([RBFFeatures(bandwidth=1.0), Symbolizer(n_symbols=2, n_init=1)])
+def test_sklearn_compatible(estimator, check):
+    check(estimator)
