@@ -17,6 +17,7 @@ threshold. Value iteration with discount gamma gives
 policy acts from the embedded state nearest to the current filtered state.
 """
 
+import logging
 import numbers
 
 import numpy as np
@@ -26,6 +27,7 @@ from psrcore.data import as_trajectory_list
 from psrcore.utils.io import load_npz, save_npz
 
 _ARRAYS = ("states", "labels", "actions", "successors")
+_LOG = logging.getLogger(__name__)
 
 
 class BeliefSpace:
@@ -110,36 +112,47 @@ class BeliefSpace:
         )
 
     def _filter_starts(self, model, trajectory, stride):
+        """Filter from every start in parallel; a start whose normaliser fails stops there.
+
+        Spectral estimates can give an observed event a non-positive probability
+        (eq. 15's normaliser <= 0); such a sequence contributes the states before
+        the failure only, and the number dropped is logged.
+        """
         n_steps = self.max_steps
         starts = np.arange(0, len(trajectory) - n_steps + 1, stride)
         if len(starts) == 0:
             raise ValueError(f"trajectory of {len(trajectory)} steps is shorter than max_steps")
         b = np.tile(model.initial_state(), (len(starts), 1))
-        recorded, labels, actions = [], [], []
+        alive = np.ones(len(starts), dtype=bool)
+        recorded, labels, alive_rows = [], [], []
         for k in range(n_steps):
             step = starts + k
             weights = model.observation_weights(trajectory.observations[step])  # (n, l)
             B = np.einsum("nl,nlpq->npq", weights, model.B_ao_[trajectory.actions[step]])
-            b = np.einsum("npq,nq->np", B, b)  # eq. 16, then eq. 15's normalisation
+            b = np.einsum("npq,nq->np", B, b)  # eq. 16
             norms = b @ model.b_inf_
-            if np.any(norms <= 0):
-                raise ValueError(f"normaliser b_inf @ b <= 0 while populating at step {k + 1}")
-            b = b / norms[:, None]
+            alive &= norms > 0
+            b = np.where(alive[:, None], b / np.where(alive, norms, 1.0)[:, None], 0.0)  # eq. 15
             if k + 1 >= self.min_steps:
                 recorded.append(b)
                 labels.append(trajectory.labels[step])
-                next_step = np.minimum(step + 1, len(trajectory) - 1)
-                actions.append(np.where(k + 1 < n_steps, trajectory.actions[next_step], -1))
-        n_kept = len(recorded)
-        # state (k, start) is row k * len(starts) + start; its successor is row (k + 1, start)
-        index = np.arange(n_kept * len(starts)).reshape(n_kept, len(starts))
-        successors = np.full_like(index, -1)
-        successors[:-1] = index[1:]
+                alive_rows.append(alive.copy())
+        if not alive.all():
+            _LOG.info("%d of %d sequences stopped at a normaliser <= 0", (~alive).sum(), len(alive))
+        alive_grid = np.array(alive_rows)  # (n_kept, n_starts)
+        compact = np.cumsum(alive_grid.ravel()).reshape(alive_grid.shape) - 1
+        successors = np.full(alive_grid.shape, -1)
+        successors[:-1] = np.where(alive_grid[1:], compact[1:], -1)
+        actions = np.full(alive_grid.shape, -1)
+        for k in range(len(alive_rows) - 1):
+            following = trajectory.actions[starts + self.min_steps + k]
+            actions[k] = np.where(successors[k] >= 0, following, -1)
+        keep = alive_grid.ravel()
         return (
-            np.concatenate(recorded),
-            np.concatenate(labels),
-            np.concatenate(actions),
-            successors.ravel(),
+            np.concatenate(recorded)[keep],
+            np.concatenate(labels)[keep],
+            actions.ravel()[keep],
+            successors.ravel()[keep],
         )
 
     def embed(self, states, labels, actions, successors):
@@ -206,18 +219,30 @@ class BeliefSpace:
         return self
 
     def nearest(self, b):
-        """Index of the embedded state closest to the PSR state ``b``."""
-        b = np.asarray(b, dtype=float).reshape(1, -1)
-        return int(self._index.kneighbors(b, n_neighbors=1, return_distance=False)[0, 0])
+        """Index of the embedded state closest to the PSR state ``b`` (rank,).
+
+        For a 2-D array of states (n, rank), the indices (n,) of each one's nearest.
+        """
+        b = np.asarray(b, dtype=float)
+        index = self._index.kneighbors(np.atleast_2d(b), n_neighbors=1, return_distance=False)
+        return int(index[0, 0]) if b.ndim == 1 else index[:, 0]
 
     def policy(self, b):
-        """Greedy action from the nearest embedded state (after :meth:`plan`)."""
+        """Greedy action from the nearest embedded state that has a known action.
+
+        States at the end of every sequence around them have no outgoing
+        transition; the policy then acts from the next nearest state that has one.
+        """
         if not hasattr(self, "q_values_"):
             raise RuntimeError("call plan(goal) before policy(b)")
-        q = self.q_values_[self.nearest(b)]
-        if not np.isfinite(q).any():
-            raise ValueError("no action is known from the nearest embedded state")
-        return int(np.argmax(q))
+        b = np.asarray(b, dtype=float).reshape(1, -1)
+        n_candidates = min(len(self.states_), 10 * self.n_neighbors)
+        candidates = self._index.kneighbors(b, n_candidates, return_distance=False)[0]
+        for state in candidates:
+            q = self.q_values_[state]
+            if np.isfinite(q).any():
+                return int(np.argmax(q))
+        raise ValueError(f"no action is known from the {n_candidates} states nearest to b")
 
     # ------------------------------------------------------------ files
     def save(self, path):

@@ -1,0 +1,150 @@
+"""The in-hand manipulation experiment of paper 000: fit, embed, filter, plan, execute.
+
+Workflow scripts call these functions with trajectories from the Drake world
+(``envs_drake.inhand``) and, for the closed loop, the world itself; psrcore only
+needs an object with ``step(action) -> (observation, label)``, so the same code
+runs on any simulator (the tests use a known POMDP).
+"""
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from psrcore.data import Trajectory
+from psrcore.planning.embedded import BeliefSpace
+from psrcore.tpsr import TPSR
+
+EXPERIMENT = "inhand"
+_LOG = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Goal:
+    """A target set of vision labels (marker angles in degrees), paper 000 §V-C."""
+
+    name: str
+    low: float = -np.inf
+    high: float = np.inf
+
+    def __call__(self, labels):
+        labels = np.asarray(labels, dtype=float)
+        return (labels > self.low) & (labels < self.high)
+
+
+# Paper 000, §V-C, in the order they are commanded.
+PAPER_GOALS = (
+    Goal("below -45", high=-45.0),
+    Goal("over +60", low=60.0),
+    Goal("between -5 and +5", low=-5.0, high=5.0),
+    Goal("over +85", low=85.0),
+)
+
+
+def training_prefix(trajectory, n_windows, window):
+    """The first steps of an exploration trace that give ``n_windows`` suffix windows."""
+    n_steps = n_windows + 2 * window - 1
+    if n_steps > len(trajectory):
+        raise ValueError(
+            f"n_windows={n_windows} needs {n_steps} steps, the trace has {len(trajectory)}"
+        )
+    labels = None if trajectory.labels is None else trajectory.labels[:n_steps]
+    return Trajectory(trajectory.actions[:n_steps], trajectory.observations[:n_steps], labels)
+
+
+def fit_model_and_space(train, model_params, space_params):
+    """TPSR (Alg. 1) on ``train`` and the B-space populated from it (§IV-C)."""
+    model = TPSR(**model_params).fit(train)
+    space = BeliefSpace(**space_params).populate(model, train)
+    _LOG.info("TPSR rank %d, %d embedded states", model.rank_, len(space.states_))
+    return model, space
+
+
+def robust_update(model, b, action, observation):
+    """Eq. 15-16 update that restarts from b_star when the normaliser is <= 0.
+
+    Returns ``(b, restarted)``. Spectral estimates can give an observed event a
+    non-positive probability; the experiment then re-initialises the filter
+    (and counts it) instead of stopping, while ``TPSR.update`` itself raises.
+    """
+    try:
+        return model.update(b, action, observation), False
+    except ValueError as error:
+        if "normaliser" not in str(error):
+            raise
+        return model.initial_state(), True
+
+
+def robust_filter(model, trajectory):
+    """States after each step with :func:`robust_update`; also the restart flags."""
+    b = model.initial_state()
+    states = np.empty((len(trajectory), model.rank_))
+    restarts = np.zeros(len(trajectory), dtype=bool)
+    for t, (action, observation) in enumerate(
+        zip(trajectory.actions, trajectory.observations, strict=True)
+    ):
+        b, restarts[t] = robust_update(model, b, action, observation)
+        states[t] = b
+    return states, restarts
+
+
+def filtering_table(model, space, tests):
+    """Label of the nearest embedded state vs ground truth after every step (§V-B, Fig. 4).
+
+    Returns one row per held-out sequence and step with ``true_label``,
+    ``embedded_label``, ``abs_error`` and ``restarted`` (see :func:`robust_update`).
+    """
+    tables = []
+    for sequence, trajectory in enumerate(tests):
+        states, restarts = robust_filter(model, trajectory)
+        tables.append(
+            pd.DataFrame(
+                {
+                    "sequence": sequence,
+                    "step": np.arange(1, len(trajectory) + 1),
+                    "true_label": np.asarray(trajectory.labels, dtype=float),
+                    "embedded_label": space.labels_[space.nearest(states)].astype(float),
+                    "restarted": restarts,
+                }
+            )
+        )
+    table = pd.concat(tables, ignore_index=True)
+    table["abs_error"] = (table["true_label"] - table["embedded_label"]).abs()
+    return table
+
+
+def execute_goals(model, space, world, goals=PAPER_GOALS, max_steps=30):
+    """Closed loop (§V-C): plan each goal by value iteration and act until it is reached.
+
+    The state is filtered through every action and observation, and the next
+    action is the greedy one of the nearest embedded state. Returns one row per
+    step (goal, step, action, label, reached) so figures can draw the executions.
+    """
+    b, rows = model.initial_state(), []
+    for goal_index, goal in enumerate(goals):
+        space.plan(goal)
+        for step in range(1, max_steps + 1):
+            action = space.policy(b)
+            observation, label = world.step(action)
+            b, restarted = robust_update(model, b, action, observation)
+            reached = bool(goal(label))
+            rows.append((goal_index, goal.name, step, action, float(label), reached, restarted))
+            if reached:
+                break
+        _LOG.info("goal %r: reached=%s after %d steps", goal.name, reached, step)
+    columns = ["goal_index", "goal", "step", "action", "label", "reached", "restarted"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+def goal_summary(executions):
+    """Per goal: reached or not and the steps it took (NaN if not reached)."""
+    last = executions.groupby(["goal_index", "goal"], sort=True).tail(1)
+    return pd.DataFrame(
+        {
+            "goal_index": last["goal_index"].to_numpy(),
+            "goal": last["goal"].to_numpy(),
+            "success": last["reached"].astype(int).to_numpy(),
+            "steps": np.where(last["reached"], last["step"], np.nan),
+        }
+    )

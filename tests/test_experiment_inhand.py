@@ -1,0 +1,99 @@
+"""The in-hand experiment pipeline on a known POMDP standing in for the Drake world."""
+
+import numpy as np
+import pytest
+from pomdp import RandomPOMDP
+
+from psrcore.experiments.inhand import (
+    PAPER_GOALS,
+    Goal,
+    execute_goals,
+    filtering_table,
+    fit_model_and_space,
+    goal_summary,
+    robust_update,
+    training_prefix,
+)
+
+MODEL = {
+    "rank": 3,
+    "window": 2,
+    "n_centers": 40,
+    "obs_kernel": "delta",
+    "features": "string",
+    "subsequence_length": 2,
+}
+SPACE = {"n_neighbors": 5, "uncertainty_threshold": 0.9, "max_steps": 6}
+
+
+class POMDPWorld:
+    """step(action) -> (observation, label) with the hidden state as the label."""
+
+    def __init__(self, pomdp, seed):
+        self.pomdp, self.rng = pomdp, np.random.default_rng(seed)
+        self.state = self.rng.choice(len(pomdp.initial), p=pomdp.initial)
+
+    def step(self, action):
+        self.state = self.rng.choice(3, p=self.pomdp.T[action, self.state])
+        return self.rng.choice(3, p=self.pomdp.O[action, self.state]), float(self.state)
+
+
+@pytest.fixture(scope="module")
+def fitted():
+    pomdp = RandomPOMDP(seed=0)
+    train = training_prefix(pomdp.sample(20000, np.random.default_rng(1)), 16000, 2)
+    return pomdp, *fit_model_and_space(train, MODEL, SPACE)
+
+
+def test_paper_goals():
+    assert [g.name for g in PAPER_GOALS] == [
+        "below -45",
+        "over +60",
+        "between -5 and +5",
+        "over +85",
+    ]
+    np.testing.assert_array_equal(PAPER_GOALS[2]([-6.0, 0.0, 4.9, 5.0]), [0, 1, 1, 0])
+    np.testing.assert_array_equal(PAPER_GOALS[0]([-50.0, -45.0]), [1, 0])
+
+
+def test_training_prefix_gives_the_windows():
+    trace = RandomPOMDP(seed=0).sample(100, np.random.default_rng(0))
+    assert len(training_prefix(trace, 50, 5)) == 59
+    with pytest.raises(ValueError, match="n_windows=95 needs 104 steps, the trace has 100"):
+        training_prefix(trace, 95, 5)
+
+
+def test_filtering_labels_track_the_hidden_state(fitted):
+    pomdp, model, space = fitted
+    tests = [pomdp.sample(200, np.random.default_rng(seed)) for seed in (7, 8)]
+    table = filtering_table(model, space, tests)
+    assert len(table) == 400 and set(table["sequence"]) == {0, 1}
+    np.testing.assert_allclose(table["abs_error"], (table.true_label - table.embedded_label).abs())
+    # better than always answering the most common state
+    majority = np.bincount(np.concatenate([t.labels for t in tests])).argmax()
+    assert table["abs_error"].mean() < np.abs(table["true_label"] - majority).mean()
+
+
+def test_closed_loop_execution(fitted):
+    pomdp, model, space = fitted
+    goals = (Goal("state 2", low=1.5), Goal("state 0", high=0.5))
+    executions = execute_goals(model, space, POMDPWorld(pomdp, 3), goals, max_steps=40)
+    summary = goal_summary(executions)
+    assert list(summary["goal"]) == ["state 2", "state 0"]
+    for _, row in summary.iterrows():
+        rows = executions[executions.goal_index == row.goal_index]
+        assert row.success == rows["reached"].iloc[-1]
+        assert row.success == goals[row.goal_index](rows["label"].iloc[-1])
+        assert np.isnan(row.steps) or row.steps == len(rows)
+    assert summary["success"].sum() >= 1
+
+
+def test_robust_update_restarts_only_on_a_failed_normaliser(fitted):
+    _, model, _ = fitted
+    b = model.initial_state()
+    state, restarted = robust_update(model, -b, 0, 0)  # b_inf @ (B (-b)) < 0
+    assert restarted and np.allclose(state, b)
+    state, restarted = robust_update(model, b, 0, 0)
+    assert not restarted and state @ model.b_inf_ == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="never seen"):
+        robust_update(model, b, 5, 0)
