@@ -199,6 +199,20 @@ class TPSR(BaseEstimator):
         phi_H = np.hstack([phi_H, np.ones((len(phi_H), 1))])  # constant feature: e
         return phi_H, self.features_.transform(test)
 
+    def window_features(self, trajectories):
+        """Indicative and characteristic features of the suffix windows of ``trajectories``.
+
+        Returns ``(phi_H, phi_T)`` of shapes (n_windows, n_centers + 1) and
+        (n_windows, n_centers); the last indicative feature is the constant one.
+        """
+        check_is_fitted(self, "features_")
+        windows = suffix_windows(trajectories, self.window)
+        m = self.window
+        history = self._encode(windows.actions[:, :m], windows.observations[:, :m])
+        test = self._encode(windows.actions[:, m:], windows.observations[:, m:])
+        phi_H = self.features_.transform(history)
+        return np.hstack([phi_H, np.ones((len(phi_H), 1))]), self.features_.transform(test)
+
     def _fit_state_space(self, phi_H, phi_T):
         Sigma_H = phi_H.mean(axis=0)  # eq. 4
         Sigma_TH = phi_T.T @ phi_H / len(phi_H)  # eq. 5

@@ -41,7 +41,7 @@ class POMDPWorld:
 @pytest.fixture(scope="module")
 def fitted():
     pomdp = RandomPOMDP(seed=0)
-    train = training_prefix(pomdp.sample(20000, np.random.default_rng(1)), 16000, 2)
+    [train] = training_prefix(pomdp.sample(20000, np.random.default_rng(1)), 16000, 2)
     return pomdp, *fit_model_and_space(train, MODEL, SPACE)
 
 
@@ -58,8 +58,8 @@ def test_paper_goals():
 
 def test_training_prefix_gives_the_windows():
     trace = RandomPOMDP(seed=0).sample(100, np.random.default_rng(0))
-    assert len(training_prefix(trace, 50, 5)) == 59
-    with pytest.raises(ValueError, match="n_windows=95 needs 104 steps, the trace has 100"):
+    assert [len(t) for t in training_prefix([trace, trace], 120, 5)] == [100, 38]  # 91 + 29 windows
+    with pytest.raises(ValueError, match="n_windows=95 exceeds the 91 windows of the trace"):
         training_prefix(trace, 95, 5)
 
 

@@ -11,11 +11,12 @@ import logging
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from psrcore.domains.arcube import ARCubeWorld
 from psrcore.planning.belief import MIPlanner, run_trials
+from psrcore.utils.plotting import pyplot
 from psrcore.utils.random import make_rng
+from psrcore.utils.stats import mean_interval, wilson_interval
 
 EXPERIMENT = "arcube"
 _LOG = logging.getLogger(__name__)
@@ -103,21 +104,6 @@ def _prepend(table, columns):
     return table
 
 
-def _mean_interval(values, confidence=0.95):
-    values = np.asarray(values, dtype=float)
-    if len(values) < 2 or np.all(values == values[0]):
-        return values.mean(), values.mean()
-    return stats.t.interval(confidence, len(values) - 1, loc=values.mean(), scale=stats.sem(values))
-
-
-def _wilson_interval(successes, n, confidence=0.95):
-    z = stats.norm.ppf(0.5 + confidence / 2)
-    p = successes / n
-    centre = (p + z**2 / (2 * n)) / (1 + z**2 / n)
-    half = z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / (1 + z**2 / n)
-    return centre - half, centre + half
-
-
 def summarise(trial_table):
     """Summary per (n_objects, planner) over all seeds and trials.
 
@@ -132,8 +118,8 @@ def summarise(trial_table):
     rows = []
     for (n_objects, planner), group in wide.groupby(["n_objects", "method"], sort=True):
         n = len(group)
-        low, high = _wilson_interval(group["recognised"].sum(), n)
-        actions_low, actions_high = _mean_interval(group["n_actions"])
+        low, high = wilson_interval(group["recognised"].sum(), n)
+        actions_low, actions_high = mean_interval(group["n_actions"])
         total_actions = group["n_actions"].sum()
         rows.append(
             {
@@ -191,19 +177,9 @@ def fig5_table(n_objects, planner, seed, trial, **planner_params):
     return table
 
 
-def _pyplot():
-    """matplotlib.pyplot on the headless Agg backend, imported only when plotting."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def plot_entropy_traces(step_table, n_trials, path):
     """Paper Fig. 7: object entropy against actions executed, a line per trial."""
-    plt = _pyplot()
+    plt = pyplot()
     planners = sorted(step_table["method"].unique())
     fig, axes = plt.subplots(1, len(planners), figsize=(4.2 * len(planners), 3.4), sharey=True)
     axes = np.atleast_1d(axes)
@@ -225,7 +201,7 @@ def plot_entropy_traces(step_table, n_trials, path):
 
 def plot_scaling(summary, path):
     """Paper Fig. 8 as a figure: mean actions and planning time against n_objects."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, (ax_actions, ax_time) = plt.subplots(1, 2, figsize=(9, 3.6))
     for planner, rows in summary.groupby("planner"):
         errors = [

@@ -15,6 +15,7 @@ import pandas as pd
 from psrcore.data import Trajectory
 from psrcore.planning.embedded import BeliefSpace
 from psrcore.tpsr import TPSR
+from psrcore.utils.stats import mean_interval
 
 EXPERIMENT = "inhand"
 _LOG = logging.getLogger(__name__)
@@ -42,15 +43,30 @@ PAPER_GOALS = (
 )
 
 
-def training_prefix(trajectory, n_windows, window):
-    """The first steps of an exploration trace that give ``n_windows`` suffix windows."""
-    n_steps = n_windows + 2 * window - 1
-    if n_steps > len(trajectory):
-        raise ValueError(
-            f"n_windows={n_windows} needs {n_steps} steps, the trace has {len(trajectory)}"
+def training_prefix(trajectories, n_windows, window):
+    """The first steps of the exploration chunks, in order, that give ``n_windows`` windows.
+
+    Each chunk of ``n`` steps yields ``n - 2 window + 1`` suffix windows; the
+    last chunk used is cut so that the total is exactly ``n_windows``.
+    """
+    trajectories = [trajectories] if isinstance(trajectories, Trajectory) else list(trajectories)
+    available = sum(max(len(t) - 2 * window + 1, 0) for t in trajectories)
+    if n_windows > available:
+        raise ValueError(f"n_windows={n_windows} exceeds the {available} windows of the trace")
+    prefix, missing = [], n_windows
+    for trajectory in trajectories:
+        if missing <= 0:
+            break
+        take = min(missing, len(trajectory) - 2 * window + 1)
+        if take <= 0:
+            continue
+        n_steps = take + 2 * window - 1
+        labels = None if trajectory.labels is None else trajectory.labels[:n_steps]
+        prefix.append(
+            Trajectory(trajectory.actions[:n_steps], trajectory.observations[:n_steps], labels)
         )
-    labels = None if trajectory.labels is None else trajectory.labels[:n_steps]
-    return Trajectory(trajectory.actions[:n_steps], trajectory.observations[:n_steps], labels)
+        missing -= take
+    return prefix
 
 
 def fit_model_and_space(train, model_params, space_params):
@@ -135,6 +151,57 @@ def execute_goals(model, space, world, goals=PAPER_GOALS, max_steps=30):
         _LOG.info("goal %r: reached=%s after %d steps", goal.name, reached, step)
     columns = ["goal_index", "goal", "step", "action", "label", "reached", "restarted"]
     return pd.DataFrame(rows, columns=columns)
+
+
+def filtering_rows(table, point):
+    """Tidy filtering metrics: mean absolute label error per step and overall (``step`` NaN)."""
+    per_step = table.groupby("step")["abs_error"].mean()
+    rows = [(float(step), "mean_abs_error_deg", value) for step, value in per_step.items()]
+    rows.append((np.nan, "mean_abs_error_deg", table["abs_error"].mean()))
+    rows.append((np.nan, "restarts", float(table["restarted"].sum())))
+    return _with_point(pd.DataFrame(rows, columns=["step", "metric", "value"]), point)
+
+
+def goal_rows(summary, point):
+    """Tidy goal metrics: success and steps per goal."""
+    melted = summary.melt(
+        id_vars=["goal_index", "goal"],
+        value_vars=["success", "steps"],
+        var_name="metric",
+        value_name="value",
+    )
+    return _with_point(melted, point)
+
+
+def _with_point(table, point):
+    columns = {"experiment": EXPERIMENT, "method": point["features"]}
+    columns.update({k: v for k, v in point.items() if k != "features"})
+    for position, (name, value) in enumerate(columns.items()):
+        table.insert(position, name, value)
+    return table
+
+
+def summarise_filtering(tidy):
+    """Overall filtering error per (features, rank, n_windows): mean and 95% CI over seeds."""
+    overall = tidy[tidy["step"].isna() & (tidy["metric"] == "mean_abs_error_deg")]
+    return _summarise(overall, ["method", "rank", "n_windows"], "mean_abs_error_deg")
+
+
+def summarise_goals(tidy):
+    """Per goal and sweep point: success rate and steps, mean and 95% CI over seeds."""
+    keys = ["method", "rank", "n_windows", "goal_index", "goal"]
+    success = _summarise(tidy[tidy["metric"] == "success"], keys, "success_rate")
+    steps = _summarise(tidy[tidy["metric"] == "steps"].dropna(subset=["value"]), keys, "steps")
+    return success.merge(steps, on=keys, how="left")
+
+
+def _summarise(rows, keys, name):
+    records = []
+    for key, group in rows.groupby(keys, sort=True):
+        low, high = mean_interval(group["value"])
+        records.append((*key, len(group), group["value"].mean(), low, high))
+    columns = [*keys, f"{name}_seeds", name, f"{name}_ci95_low", f"{name}_ci95_high"]
+    return pd.DataFrame(records, columns=columns)
 
 
 def goal_summary(executions):
