@@ -15,6 +15,7 @@ report: "workflow/report/workflow.rst"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/arcube.smk"
+include: "workflow/rules/inhand.smk"
 include: "workflow/rules/bench.smk"
 
 
@@ -22,4 +23,5 @@ rule all:
     default_target: True
     input:
         arcube_targets(),
+        inhand_targets(),
         bench_targets(),

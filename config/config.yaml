@@ -24,3 +24,36 @@ arcube:
     n_objects: 1000
     beliefs: 20
     reference_beliefs: 3
+
+inhand:
+  world: {}
+  data:
+    seed: 100
+    train_chunks: 2
+    actions_per_chunk: 110
+    test_sequences: 2
+    test_actions: 20
+  features: [rbf, string]
+  ranks: [5]
+  n_windows: [200]
+  seeds: [0]
+  model:
+    window: 5
+    n_centers: 60
+    n_symbols: 12
+    n_observation_centers: 12
+    decay: 0.5
+    subsequence_length: 3
+  space:
+    n_neighbors: 10
+    uncertainty_threshold: 20.0
+    discount: 0.9
+    min_steps: 2
+    max_steps: 10
+  goals_max_steps: 15
+  figures:
+    rank: 5
+    n_windows: 200
+    seed: 0
+  bench:
+    actions: 5

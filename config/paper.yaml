@@ -22,3 +22,38 @@ arcube:
     n_objects: 1000
     beliefs: 50
     reference_beliefs: 5
+
+# Paper 000: 1312 training windows of length 10 (8 chunks x 165 windows), 342 kernel centres,
+# rank 5, 12 observation symbols, 4 held-out sequences; 5 seeds for intervals.
+inhand:
+  world: {}
+  data:
+    seed: 100
+    train_chunks: 8
+    actions_per_chunk: 174
+    test_sequences: 4
+    test_actions: 30
+  features: [rbf, string]
+  ranks: [5]
+  n_windows: [656, 1312]
+  seeds: [0, 1, 2, 3, 4]
+  model:
+    window: 5
+    n_centers: 342
+    n_symbols: 12
+    n_observation_centers: 12
+    decay: 0.5
+    subsequence_length: 3
+  space:
+    n_neighbors: 10
+    uncertainty_threshold: 20.0
+    discount: 0.9
+    min_steps: 2
+    max_steps: 10
+  goals_max_steps: 20
+  figures:
+    rank: 5
+    n_windows: 1312
+    seed: 0
+  bench:
+    actions: 10

@@ -1,7 +1,8 @@
 """Drake worlds of psr-workbench: the only package that imports pydrake.
 
-``models/`` holds our own SDF/URDF files (no ``package://drake_models`` downloads).
-The in-hand gripper world (paper 000) and the arm + depth camera world (paper 001)
-land here with their issues; ``requirements.txt`` and ``environment.yaml`` give the
-software environment of the rules that use them.
+``models/`` holds our own SDF files (no ``package://drake_models`` downloads).
+``inhand`` is the parallel-jaw gripper, marker and table-edge world of paper 000;
+the arm + depth camera world of paper 001 comes with its issue.
+``requirements.txt`` and ``environment.yaml`` give the software environment of
+the rules that use them.
 """

@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 import yaml
 
-pytestmark = pytest.mark.workflow
+pytestmark = [pytest.mark.workflow, pytest.mark.drake]
 
 REPO = Path(__file__).resolve().parents[1]
 TINY = {
@@ -26,7 +26,39 @@ TINY = {
         "fig5": {"n_objects": 10, "planner": "greedy_mi", "seed": 0, "trial": 0},
         "fig7": {"n_objects": 10, "trials": 2},
         "bench": {"n_objects": 10, "beliefs": 3, "reference_beliefs": 1},
-    }
+    },
+    "inhand": {
+        "world": {},
+        "data": {
+            "seed": 5,
+            "train_chunks": 1,
+            "actions_per_chunk": 40,
+            "test_sequences": 1,
+            "test_actions": 6,
+        },
+        "features": ["rbf", "string"],
+        "ranks": [3],
+        "n_windows": [28],
+        "seeds": [0],
+        "model": {
+            "window": 3,
+            "n_centers": 12,
+            "n_symbols": 4,
+            "n_observation_centers": 4,
+            "decay": 0.5,
+            "subsequence_length": 2,
+        },
+        "space": {
+            "n_neighbors": 4,
+            "uncertainty_threshold": 20.0,
+            "discount": 0.9,
+            "min_steps": 2,
+            "max_steps": 5,
+        },
+        "goals_max_steps": 2,
+        "figures": {"rank": 3, "n_windows": 28, "seed": 0},
+        "bench": {"actions": 2},
+    },
 }
 SUMMARY_COLUMNS = [
     "n_objects",
@@ -43,6 +75,8 @@ def _workdir(root, config):
     shutil.copy(REPO / "Snakefile", root)
     for folder in ("workflow", "benchmarks"):
         shutil.copytree(REPO / folder, root / folder)
+    (root / "envs_drake").mkdir()  # the Drake rules' conda file (the package is installed)
+    shutil.copy(REPO / "envs_drake" / "environment.yaml", root / "envs_drake")
     (root / "config").mkdir()
     (root / "config" / "config.yaml").write_text(yaml.safe_dump(config))
     return root
@@ -88,8 +122,18 @@ def test_all_targets_built(tiny_run):
     ].strip() == "n_objects"
     fig5 = pd.read_csv(results / "tables" / "arcube_fig5_posterior.csv")
     assert fig5["entropy_bits"].iloc[-1] < 0.05
-    for figure in ("arcube_fig7_entropy.png", "arcube_fig8_scaling.png"):
+    figures = ["arcube_fig7_entropy.png", "arcube_fig8_scaling.png"] + [
+        f"inhand_fig{name}.png" for name in ("2c_features", "3_bspace", "4_filtering", "5_values")
+    ]
+    for figure in figures:
         assert (results / "figures" / figure).read_bytes()[:4] == b"\x89PNG"
+    filtering = pd.read_csv(results / "tables" / "inhand_filtering.csv")
+    assert set(filtering["method"]) == {"rbf", "string"}
+    overall = filtering[filtering["step"].isna() & (filtering["metric"] == "mean_abs_error_deg")]
+    assert len(overall) == 2 and (overall["value"] >= 0).all()
+    goals = pd.read_csv(results / "tables" / "inhand_goals.csv")
+    assert set(goals["goal_index"]) == {0, 1, 2, 3}
+    assert set(goals.query("metric == 'success'")["value"]) <= {0, 1}
     bench = yaml.safe_load((results / "bench" / "arcube_planner.json").read_text())
     assert bench["max_abs_gain_difference_bits"] < 1e-9
     assert not list(results.rglob("*.tmp*"))
@@ -125,6 +169,8 @@ def _with(path, value):
         (_with(["arcube", "trials"], "ten"), "['arcube']['trials']"),
         (_with(["arcube", "detection_noise"], 0.7), "['arcube']['detection_noise']"),
         (_with(["arcube", "fig7", "n_objects"], 50), "arcube.fig7.n_objects=50"),
+        (_with(["inhand", "n_windows"], [500]), "inhand.n_windows=500"),
+        (_with(["inhand", "features"], ["fourier"]), "'fourier' is not one of"),
     ],
 )
 def test_bad_config_stops_before_any_job(tmp_path, config, named):

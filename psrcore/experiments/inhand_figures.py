@@ -71,11 +71,10 @@ def plot_filtering_and_goals(filtering, executions, goals, path):
     ax.plot(time, executions["label"], ".-", color="tab:blue")
     for goal_index, goal in enumerate(goals):
         steps = time[executions["goal_index"].to_numpy() == goal_index]
-        if len(steps):
-            low = max(goal.low, -100.0)
-            high = min(goal.high, 100.0)
-            ax.axhspan(low, high, xmin=0, xmax=1, color="0.85", zorder=0)
-            ax.axvspan(steps[0] - 0.5, steps[-1] + 0.5, color=f"C{goal_index + 1}", alpha=0.12)
+        if len(steps):  # the goal's range as a bar over the steps spent on it
+            span = [steps[0] - 0.5, steps[-1] + 0.5]
+            low, high = max(goal.low, -100.0), min(goal.high, 100.0)
+            ax.fill_between(span, low, high, color=f"C{goal_index + 1}", alpha=0.3, lw=0)
             ax.text(steps[0], 95, goal.name, fontsize="small", va="top")
     ax.set_ylim(-100, 100)
     ax.set_xlabel("step")

@@ -38,3 +38,19 @@ rule bench_tpsr:
     threads: workflow.cores
     shell:
         "python benchmarks/bench_tpsr.py --threads {threads} --output {output} > {log} 2>&1"
+
+
+rule bench_inhand:
+    output:
+        "results/bench/inhand.json",
+    log:
+        "results/logs/bench_inhand.log",
+    conda:
+        "../../envs_drake/environment.yaml"
+    # one core for the simulation, as the target says; nothing else runs beside it
+    threads: workflow.cores
+    params:
+        actions=INHAND["bench"]["actions"],
+    shell:
+        "python benchmarks/bench_inhand.py --n-actions {params.actions}"
+        " --output {output} > {log} 2>&1"

@@ -44,6 +44,11 @@ wildcard_constraints:
     n_objects=r"\d+",
     seed=r"\d+",
     planner="|".join(ARCUBE["planners"]),
+    chunk=r"\d+",
+    sequence=r"\d+",
+    features="rbf|string",
+    rank=r"\d+",
+    n_windows=r"\d+",
 
 
 def arcube_point_files(name, space=ARCUBE_SPACE):
@@ -61,6 +66,78 @@ def get_fig7_steps(wildcards):
     return arcube_point_files("steps.csv", space)
 
 
+INHAND = config["inhand"]
+INHAND_DATA = INHAND["data"]
+_inhand_windows = INHAND_DATA["train_chunks"] * (
+    INHAND_DATA["actions_per_chunk"] - 2 * INHAND["model"]["window"] + 1
+)
+for _n in INHAND["n_windows"]:
+    if not INHAND["model"]["n_centers"] <= _n <= _inhand_windows:
+        raise ValueError(
+            f"config key inhand.n_windows={_n} must be in [inhand.model.n_centers="
+            f"{INHAND['model']['n_centers']}, {_inhand_windows}] (the windows that "
+            "inhand.data.train_chunks x actions_per_chunk give)"
+        )
+for _key in ("rank", "n_windows", "seed"):
+    _plural = {"rank": "ranks", "n_windows": "n_windows", "seed": "seeds"}[_key]
+    _require_member(
+        f"inhand.figures.{_key}",
+        INHAND["figures"][_key],
+        f"inhand.{_plural}",
+        INHAND[_plural],
+    )
+
+INHAND_SPACE = Paramspace(
+    pd.DataFrame(
+        list(
+            itertools.product(
+                INHAND["features"],
+                INHAND["ranks"],
+                INHAND["n_windows"],
+                INHAND["seeds"],
+            )
+        ),
+        columns=["features", "rank", "n_windows", "seed"],
+    )
+)
+INHAND_TRAIN = expand(
+    "results/inhand/data/train_chunk~{chunk}.npz",
+    chunk=range(INHAND_DATA["train_chunks"]),
+)
+INHAND_TEST = expand(
+    "results/inhand/data/test_sequence~{sequence}.npz",
+    sequence=range(INHAND_DATA["test_sequences"]),
+)
+
+
+def inhand_point_files(name, space=INHAND_SPACE):
+    """The file ``name`` of every in-hand sweep point in ``space``."""
+    return [f"results/inhand/{instance}/{name}" for instance in space.instance_patterns]
+
+
+def inhand_figure_files(name):
+    """``name`` of the figure point (config inhand.figures), one per feature kind."""
+    point = INHAND["figures"]
+    space = Paramspace(
+        INHAND_SPACE.dataframe.query(
+            f"rank == {point['rank']} and n_windows == {point['n_windows']}"
+            f" and seed == {point['seed']}"
+        )
+    )
+    return inhand_point_files(name, space)
+
+
+def inhand_targets():
+    return [
+        "results/tables/inhand_filtering.csv",
+        "results/tables/inhand_goals.csv",
+        "results/figures/inhand_fig2c_features.png",
+        "results/figures/inhand_fig3_bspace.png",
+        "results/figures/inhand_fig4_filtering.png",
+        "results/figures/inhand_fig5_values.png",
+    ]
+
+
 def arcube_targets():
     return [
         "results/tables/arcube_summary.csv",
@@ -72,4 +149,8 @@ def arcube_targets():
 
 
 def bench_targets():
-    return ["results/bench/arcube_planner.json", "results/bench/tpsr.json"]
+    return [
+        "results/bench/arcube_planner.json",
+        "results/bench/tpsr.json",
+        "results/bench/inhand.json",
+    ]

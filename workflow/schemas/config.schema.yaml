@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: psr-workbench configuration (documented key by key in config/README.md)
 type: object
 additionalProperties: false
-required: [arcube]
+required: [arcube, inhand]
 
 $defs:
   n_objects:
@@ -16,6 +16,14 @@ $defs:
   seed:
     type: integer
     minimum: 0
+  positive_int:
+    type: integer
+    minimum: 1
+  int_list:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: integer, minimum: 1}
 
 properties:
   arcube:
@@ -90,3 +98,72 @@ properties:
           n_objects: {$ref: "#/$defs/n_objects"}
           beliefs: {type: integer, minimum: 1}
           reference_beliefs: {type: integer, minimum: 1}
+
+  inhand:
+    type: object
+    additionalProperties: false
+    required: [world, data, features, ranks, n_windows, seeds, model, space, goals_max_steps,
+               figures, bench]
+    properties:
+      world:
+        type: object
+        description: overrides of envs_drake.inhand.InHandParams fields (checked there)
+      data:
+        type: object
+        additionalProperties: false
+        required: [seed, train_chunks, actions_per_chunk, test_sequences, test_actions]
+        properties:
+          seed: {$ref: "#/$defs/seed"}
+          train_chunks: {$ref: "#/$defs/positive_int"}
+          actions_per_chunk: {type: integer, minimum: 20}
+          test_sequences: {$ref: "#/$defs/positive_int"}
+          test_actions: {type: integer, minimum: 2}
+      features:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [rbf, string]}
+      ranks: {$ref: "#/$defs/int_list"}
+      n_windows: {$ref: "#/$defs/int_list"}
+      seeds:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {$ref: "#/$defs/seed"}
+      model:
+        type: object
+        additionalProperties: false
+        required: [window, n_centers, n_symbols, n_observation_centers, decay,
+                   subsequence_length]
+        properties:
+          window: {$ref: "#/$defs/positive_int"}
+          n_centers: {$ref: "#/$defs/positive_int"}
+          n_symbols: {type: integer, minimum: 2}
+          n_observation_centers: {type: integer, minimum: 2}
+          decay: {type: number, exclusiveMinimum: 0, maximum: 1}
+          subsequence_length: {$ref: "#/$defs/positive_int"}
+      space:
+        type: object
+        additionalProperties: false
+        required: [n_neighbors, uncertainty_threshold, discount, min_steps, max_steps]
+        properties:
+          n_neighbors: {$ref: "#/$defs/positive_int"}
+          uncertainty_threshold: {type: number, exclusiveMinimum: 0}
+          discount: {type: number, minimum: 0, exclusiveMaximum: 1}
+          min_steps: {$ref: "#/$defs/positive_int"}
+          max_steps: {$ref: "#/$defs/positive_int"}
+      goals_max_steps: {$ref: "#/$defs/positive_int"}
+      figures:
+        type: object
+        additionalProperties: false
+        required: [rank, n_windows, seed]
+        properties:
+          rank: {$ref: "#/$defs/positive_int"}
+          n_windows: {$ref: "#/$defs/positive_int"}
+          seed: {$ref: "#/$defs/seed"}
+      bench:
+        type: object
+        additionalProperties: false
+        required: [actions]
+        properties:
+          actions: {$ref: "#/$defs/positive_int"}

@@ -1,0 +1,799 @@
+"""In-hand manipulation world of paper 000: a marker pen turned in a parallel-jaw grasp.
+
+Paper 000, Sec. IV-A: a one-DoF parallel-jaw gripper holds a marker pen; six actions put the
+gripper at one of three angles (Fig. 2(a)) and move it vertically towards a table edge until
+contact, a little further, then back, which turns the marker in the grasp (actions 1-3
+downwards, one way; actions 4-6 upwards, the other way). Back at the start the pressure arrays
+on the fingertips give the haptic observation, 2nd-order image moments per pad, and a camera
+gives the marker angle (here: the plant state plus Gaussian noise).
+
+Frames (monogram notation): W world (table top at z = 0, edge along y at x = 0, table towards
++x), G the gripper's grasp centre (link ``palm``: x to the fingertips, fingers close along y),
+M the marker (origin at its centre, z along its axis), F a finger, P a pad box.
+
+The contact model follows ``/work/shared/notes/drake.md``: SAP with hydroelastic pads whose
+relaxation time equals the time step; the squeeze is a constant force on each finger and the
+push is capped by the lift actuator's effort limit on top of gravity compensation.
+"""
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import ProximityProperties, Role, RoleAssign
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.tree import PdControllerGains
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from psrcore.data import Trajectory
+
+MODELS_DIR = Path(__file__).resolve().parent / "models"
+N_ACTIONS = 6
+N_PADS = 2
+MOMENT_NAMES = ("mu20", "mu02", "mu11")
+
+# PD gains of the gripper's actuated joints (SAP's implicit PD, stable for stiff gains). The
+# slider and tilt hold their set points firmly; the lift is softer and its effort limit
+# (InHandParams.push_effort_limit) caps the push.
+_CONTROLLER_GAINS = {
+    "x_slider": PdControllerGains(p=4000.0, d=200.0),
+    "lift": PdControllerGains(p=800.0, d=40.0),
+    "tilt": PdControllerGains(p=200.0, d=4.0),
+}
+_ACTUATED_JOINTS = ("x_slider", "lift", "tilt")
+_FINGER_JOINTS = ("left_finger_slide", "right_finger_slide")
+_PAD_GEOMETRIES = ("gripper::left_pad", "gripper::right_pad")
+_INITIAL_GAP = 1e-4  # m of pad penetration when the marker is first placed in the grasp
+_NEUTRAL_HEIGHT = 0.1  # m above the table top for the first placement
+_AXIS_SAMPLES = 65  # points along the marker axis when clearing the table edge
+
+
+class SimulationDiverged(RuntimeError):
+    """The simulation left the physically meaningful regime (NaN, penetration, lost grasp)."""
+
+
+@dataclass(frozen=True)
+class InHandParams:
+    """Parameters of the in-hand world (paper 000, Sec. IV-A; defaults from drake.md).
+
+    Parameters
+    ----------
+    seed : int
+        Seed of the one Generator that draws the initial angle, label noise and actions.
+    time_step : float
+        Discrete time step of the plant in seconds (SAP; 1-5 ms agree).
+    squeeze_force : float
+        Constant closing force on each finger, N.
+    push_effort_limit : float
+        Effort limit of the lift actuator on top of gravity compensation, N.
+    push_speed : float
+        Vertical speed of the gripper during a push and its return, m/s.
+    approach_clearance : float
+        Gap between the marker and the table at the start of a push, m.
+    overshoot : float
+        Distance the gripper goes on past the first marker-table contact, m.
+    max_stroke : float
+        Travel after which a push without contact turns back, m.
+    contact_force_threshold : float
+        Marker-table contact force that counts as contact, N (the paper's "change of pressure").
+    dwell_time, settle_time, initial_settle_time : float
+        Pause at the end of the stroke, settling after each (re-)placement and after the return,
+        and the first settling of the grasp, s.
+    control_period : float
+        Period at which the lift set point is updated and contact is checked, s.
+    tilt_angles_deg : tuple of 3 floats
+        Gripper angles of Fig. 2(a), degrees (positive raises the fingertips).
+    edge_clearance : float
+        Horizontal distance from the grasp centre to the table edge, m.
+    grasp_offset : float
+        Distance along the marker from its centre to the grasp point, m; the long end is +z_M.
+    taxel_grid_shape : tuple of 2 ints
+        Taxel rows (along the pad's short side, z_G) and columns (long side, x_G).
+    label_noise_deg : float
+        Standard deviation of the Gaussian noise of the angle label, degrees.
+    initial_angle_range_deg : tuple of 2 floats
+        Range of the uniformly drawn initial marker angle relative to the gripper, degrees.
+    max_penetration : float
+        Largest tolerated penetration depth of any contact pair, m.
+    min_grip_fraction : float
+        Each pad's normal force must stay above this fraction of ``squeeze_force``.
+    """
+
+    seed: int = 0
+    time_step: float = 2e-3
+    squeeze_force: float = 3.0
+    push_effort_limit: float = 2.0
+    push_speed: float = 0.05
+    approach_clearance: float = 0.004
+    overshoot: float = 0.008
+    max_stroke: float = 0.02
+    contact_force_threshold: float = 0.05
+    dwell_time: float = 0.05
+    settle_time: float = 0.05
+    initial_settle_time: float = 0.2
+    control_period: float = 0.01
+    tilt_angles_deg: tuple = (-30.0, 0.0, 30.0)
+    edge_clearance: float = 0.02
+    grasp_offset: float = 0.02
+    taxel_grid_shape: tuple = (4, 6)
+    label_noise_deg: float = 1.0
+    initial_angle_range_deg: tuple = (-30.0, 30.0)
+    max_penetration: float = 0.003
+    min_grip_fraction: float = 0.2
+
+    def __post_init__(self):
+        is_int = isinstance(self.seed, int | np.integer) and not isinstance(self.seed, bool)
+        _check(is_int and self.seed >= 0, "seed", self.seed, "an int >= 0")
+        for name in (
+            "time_step",
+            "squeeze_force",
+            "push_effort_limit",
+            "push_speed",
+            "approach_clearance",
+            "overshoot",
+            "max_stroke",
+            "contact_force_threshold",
+            "control_period",
+            "edge_clearance",
+            "max_penetration",
+        ):
+            value = getattr(self, name)
+            _check(_is_real(value) and value > 0, name, value, "a finite number > 0")
+        for name in ("dwell_time", "settle_time", "initial_settle_time", "label_noise_deg"):
+            value = getattr(self, name)
+            _check(_is_real(value) and value >= 0, name, value, "a finite number >= 0")
+        _check(self.time_step <= 0.01, "time_step", self.time_step, "<= 0.01 s")
+        _check(
+            self.control_period >= self.time_step,
+            "control_period",
+            self.control_period,
+            f">= time_step={self.time_step}",
+        )
+        _check(self.overshoot < self.max_stroke, "overshoot", self.overshoot, "< max_stroke")
+        _check(0 <= self.grasp_offset < 0.05, "grasp_offset", self.grasp_offset, "in [0, 0.05) m")
+        _check(
+            0 < self.min_grip_fraction < 1, "min_grip_fraction", self.min_grip_fraction, "in (0, 1)"
+        )
+        self._check_tuples()
+
+    def _check_tuples(self):
+        tilts = self.tilt_angles_deg
+        _check(
+            len(tilts) == 3 and all(_is_real(a) and abs(a) <= 80 for a in tilts),
+            "tilt_angles_deg",
+            tilts,
+            "3 angles within +-80 degrees",
+        )
+        shape = self.taxel_grid_shape
+        _check(
+            len(shape) == 2 and all(isinstance(n, int) and n >= 2 for n in shape),
+            "taxel_grid_shape",
+            shape,
+            "2 ints >= 2 (rows, columns)",
+        )
+        low_high = self.initial_angle_range_deg
+        _check(
+            len(low_high) == 2
+            and all(_is_real(a) for a in low_high)
+            and low_high[0] <= low_high[1],
+            "initial_angle_range_deg",
+            low_high,
+            "(low, high) with low <= high, degrees",
+        )
+
+
+def _is_real(value):
+    real_types = int | float | np.integer | np.floating
+    return isinstance(value, real_types) and not isinstance(value, bool) and np.isfinite(value)
+
+
+def _check(condition, name, value, expected):
+    if not condition:
+        raise ValueError(f"InHandParams.{name}={value!r} must be {expected}")
+
+
+@dataclass
+class InHandHandles:
+    """What :func:`build_inhand_world` returns: the diagram and the parts the world drives.
+
+    Attributes
+    ----------
+    diagram : pydrake.systems.framework.Diagram
+    plant : pydrake.multibody.plant.MultibodyPlant
+    scene_graph : pydrake.geometry.SceneGraph
+    gripper, marker, table : ModelInstanceIndex
+    desired_state_source : ConstantVectorSource
+        Set point (q, v) of the actuated joints ``x_slider, lift, tilt``.
+    applied_force_source : ConstantVectorSource
+        Generalized forces: gravity compensation of the gripper and the finger squeeze.
+    pad_geometry_ids : tuple of GeometryId
+        Left and right pad.
+    table_geometry_id, marker_geometry_id : GeometryId
+    """
+
+    diagram: object
+    plant: object
+    scene_graph: object
+    gripper: object
+    marker: object
+    table: object
+    desired_state_source: object
+    applied_force_source: object
+    pad_geometry_ids: tuple
+    table_geometry_id: object
+    marker_geometry_id: object
+
+
+def build_inhand_world(params):
+    """Build the gripper, marker and table diagram of paper 000, Sec. IV-A.
+
+    Order: plant config -> models -> Finalize -> controllers -> Build.
+
+    Parameters
+    ----------
+    params : InHandParams
+
+    Returns
+    -------
+    InHandHandles
+    """
+    builder = DiagramBuilder()
+    plant_config = MultibodyPlantConfig(
+        time_step=params.time_step,
+        discrete_contact_approximation="sap",
+        contact_model="hydroelastic_with_fallback",
+    )
+    plant, scene_graph = AddMultibodyPlant(plant_config, builder)
+    parser = Parser(plant)
+    gripper, marker, table = (
+        parser.AddModels(str(MODELS_DIR / f"inhand_{name}.sdf"))[0]
+        for name in ("gripper", "marker", "table")
+    )
+    _set_relaxation_time(scene_graph, plant.get_source_id(), params.time_step)
+    plant.Finalize()
+
+    for joint_name, gains in _CONTROLLER_GAINS.items():
+        plant.GetJointActuatorByName(joint_name, gripper).set_controller_gains(gains)
+    plant.GetJointActuatorByName("lift", gripper).set_effort_limit(params.push_effort_limit)
+    desired_state_source = builder.AddNamedSystem(
+        "gripper_desired_state", ConstantVectorSource(np.zeros(2 * len(_ACTUATED_JOINTS)))
+    )
+    builder.Connect(
+        desired_state_source.get_output_port(), plant.get_desired_state_input_port(gripper)
+    )
+    applied_force_source = builder.AddNamedSystem(
+        "gripper_gravity_compensation_and_squeeze",
+        ConstantVectorSource(np.zeros(plant.num_velocities())),
+    )
+    builder.Connect(
+        applied_force_source.get_output_port(), plant.get_applied_generalized_force_input_port()
+    )
+    feedforward_source = builder.AddNamedSystem(
+        "gripper_feedforward", ConstantVectorSource(np.zeros(len(_ACTUATED_JOINTS)))
+    )
+    builder.Connect(feedforward_source.get_output_port(), plant.get_actuation_input_port(gripper))
+    diagram = builder.Build()
+    diagram.set_name("inhand_world")
+
+    inspector = scene_graph.model_inspector()
+    return InHandHandles(
+        diagram=diagram,
+        plant=plant,
+        scene_graph=scene_graph,
+        gripper=gripper,
+        marker=marker,
+        table=table,
+        desired_state_source=desired_state_source,
+        applied_force_source=applied_force_source,
+        pad_geometry_ids=tuple(_geometry_id(inspector, name) for name in _PAD_GEOMETRIES),
+        table_geometry_id=_geometry_id(inspector, "table::table_collision"),
+        marker_geometry_id=_geometry_id(inspector, "marker::marker_collision"),
+    )
+
+
+def _set_relaxation_time(scene_graph, source_id, relaxation_time):
+    """Set every proximity geometry's relaxation time to the time step (drake.md)."""
+    inspector = scene_graph.model_inspector()
+    for geometry_id in inspector.GetAllGeometryIds(Role.kProximity):
+        properties = ProximityProperties(inspector.GetProximityProperties(geometry_id))
+        properties.UpdateProperty("material", "relaxation_time", relaxation_time)
+        scene_graph.AssignRole(source_id, geometry_id, properties, RoleAssign.kReplace)
+
+
+def _geometry_id(inspector, scoped_name):
+    for geometry_id in inspector.GetAllGeometryIds(Role.kProximity):
+        if inspector.GetName(geometry_id) == scoped_name:
+            return geometry_id
+    raise LookupError(f"no proximity geometry named {scoped_name!r} in {MODELS_DIR}")
+
+
+@dataclass(frozen=True)
+class _Dimensions:
+    """Sizes read from the model files, so the Python never repeats them."""
+
+    X_FP: tuple  # pose of each pad box in its finger's frame
+    pad_size: np.ndarray  # (x, y, z) of a pad box, m
+    marker_radius: float
+    marker_length: float
+    table_edge_x: float
+    table_top_z: float
+    table_bottom_z: float
+
+
+def _read_dimensions(handles):
+    plant, inspector = handles.plant, handles.scene_graph.model_inspector()
+    pad_box = inspector.GetShape(handles.pad_geometry_ids[0])
+    marker_cylinder = inspector.GetShape(handles.marker_geometry_id)
+    table_box = inspector.GetShape(handles.table_geometry_id)
+    table_body = plant.GetBodyFromFrameId(inspector.GetFrameId(handles.table_geometry_id))
+    X_WT = table_body.EvalPoseInWorld(plant.CreateDefaultContext()).multiply(
+        inspector.GetPoseInFrame(handles.table_geometry_id)
+    )
+    return _Dimensions(
+        X_FP=tuple(inspector.GetPoseInFrame(pad_id) for pad_id in handles.pad_geometry_ids),
+        pad_size=np.array([pad_box.width(), pad_box.depth(), pad_box.height()]),
+        marker_radius=marker_cylinder.radius(),
+        marker_length=marker_cylinder.length(),
+        table_edge_x=X_WT.translation()[0] - table_box.width() / 2,
+        table_top_z=X_WT.translation()[2] + table_box.height() / 2,
+        table_bottom_z=X_WT.translation()[2] - table_box.height() / 2,
+    )
+
+
+def _R_GM_from_angle(angle):
+    """Marker orientation whose axis z_M is at ``angle`` (rad) from x_G towards z_G."""
+    # A rotation by beta about +y maps z to (sin beta, 0, cos beta); beta = pi/2 - angle.
+    return RotationMatrix.MakeYRotation(np.pi / 2 - angle)
+
+
+def _wrap_degrees(angle_deg):
+    """Wrap to (-180, 180]."""
+    return 180.0 - (180.0 - angle_deg) % 360.0
+
+
+def image_moments(images, pad_size):
+    """Second-order central moments of each pad's pressure image (paper 000, Sec. IV-A).
+
+    Parameters
+    ----------
+    images : ndarray of shape (n_pads, n_rows, n_columns)
+        Taxel normal forces, N; rows run along z_G (the pad's short side), columns along x_G.
+    pad_size : ndarray of shape (3,)
+        Pad box size (x, y, z), m.
+
+    Returns
+    -------
+    ndarray of shape (n_pads * 3,)
+        Per pad ``mu20, mu02, mu11`` in mm^2, normalised by the pad's total force: the spread
+        of pressure along x_G ("horizontal"), along z_G ("vertical") and their covariance.
+    """
+    n_rows, n_columns = images.shape[1:]
+    u = (np.arange(n_columns) + 0.5) / n_columns * pad_size[0] * 1e3  # taxel centres, mm
+    v = (np.arange(n_rows) + 0.5) / n_rows * pad_size[2] * 1e3
+    moments = []
+    for image in images:
+        total = image.sum()
+        if total <= 0:
+            moments.extend([0.0, 0.0, 0.0])
+            continue
+        weights = image / total
+        u_mean, v_mean = weights.sum(axis=0) @ u, weights.sum(axis=1) @ v
+        du, dv = u - u_mean, v - v_mean
+        moments.extend(
+            [
+                weights.sum(axis=0) @ du**2,  # mu20
+                weights.sum(axis=1) @ dv**2,  # mu02
+                dv @ weights @ du,  # mu11
+            ]
+        )
+    return np.array(moments)
+
+
+class InHandWorld:
+    """The six push actions of paper 000 (Fig. 2(a)) with haptic observations and angle labels.
+
+    Actions ``0, 1, 2`` push downwards at the tilts ``tilt_angles_deg[0..2]`` and turn the
+    marker to larger angles (counter-clockwise seen from -y); actions ``3, 4, 5`` push upwards
+    and turn it back (the paper's actions 1-3 and 4-6). Before each action the gripper is placed
+    kinematically at its start pose with the marker's pose in the hand kept (drake.md).
+
+    Parameters
+    ----------
+    params : InHandParams
+    rng : numpy.random.Generator, optional
+        The one source of randomness (initial angle, label noise); default
+        ``numpy.random.default_rng(params.seed)``.
+
+    Attributes
+    ----------
+    handles : InHandHandles
+    rng : numpy.random.Generator
+    step_count : int
+        Actions taken since the last :meth:`reset`.
+    """
+
+    n_actions = N_ACTIONS
+    n_features = N_PADS * len(MOMENT_NAMES)
+
+    def __init__(self, params, rng=None):
+        self.params = params
+        self.rng = np.random.default_rng(params.seed) if rng is None else rng
+        self.handles = build_inhand_world(params)
+        self._dimensions = _read_dimensions(self.handles)
+        plant, gripper = self.handles.plant, self.handles.gripper
+        self._simulator = Simulator(self.handles.diagram)
+        self._root_context = self._simulator.get_mutable_context()
+        self._plant_context = plant.GetMyMutableContextFromRoot(self._root_context)
+        self._joints = {
+            name: plant.GetJointByName(name, gripper) for name in _ACTUATED_JOINTS + _FINGER_JOINTS
+        }
+        self._palm = plant.GetBodyByName("palm", gripper)
+        self._fingers = tuple(
+            plant.GetBodyByName(n, gripper) for n in ("left_finger", "right_finger")
+        )
+        self._marker_body = plant.GetBodyByName("marker", self.handles.marker)
+        self._set_point = np.zeros(len(_ACTUATED_JOINTS))
+        self._simulator.Initialize()
+        self.step_count = 0
+        self.reset()
+
+    # ----------------------------------------------------------------- public interface
+    def reset(self, marker_angle_deg=None):
+        """Put a marker in the grasp at ``marker_angle_deg`` (drawn from the range if None).
+
+        Returns
+        -------
+        ndarray of shape (n_features,)
+            The haptic observation of the settled grasp.
+        """
+        if marker_angle_deg is None:
+            marker_angle_deg = self.rng.uniform(*self.params.initial_angle_range_deg)
+        self.step_count = 0
+        R_GM = _R_GM_from_angle(np.radians(marker_angle_deg))
+        # the grasp point lies grasp_offset below the marker's centre along z_M
+        X_GM = RigidTransform(R_GM, R_GM @ np.array([0.0, 0.0, self.params.grasp_offset]))
+        for joint_name, X_FP in zip(_FINGER_JOINTS, self._dimensions.X_FP, strict=True):
+            inner_face = abs(X_FP.translation()[1]) - self._dimensions.pad_size[1] / 2
+            q_touch = inner_face - self._dimensions.marker_radius + _INITIAL_GAP
+            self._joints[joint_name].set_translation(self._plant_context, q_touch)
+        self._place_gripper(X_GM, _NEUTRAL_HEIGHT + self._dimensions.table_top_z, 0.0)
+        self._run_guarded(lambda: self._hold(self.params.initial_settle_time))
+        return self.observe()
+
+    def step(self, action):
+        """Take one push action; return ``(observation, label)``.
+
+        Parameters
+        ----------
+        action : int in [0, 6)
+
+        Returns
+        -------
+        observation : ndarray of shape (n_features,)
+            Per-pad 2nd-order pressure moments (:func:`image_moments`).
+        label : float
+            Marker angle relative to the gripper plus Gaussian noise, degrees in (-180, 180].
+
+        Raises
+        ------
+        SimulationDiverged
+            On NaN, excessive penetration or a lost grasp; the message names seed and step.
+        """
+        if isinstance(action, bool) or not isinstance(action, int | np.integer):
+            raise TypeError(f"action={action!r} must be an int")
+        if not 0 <= action < N_ACTIONS:
+            raise ValueError(f"action={action} must be in [0, {N_ACTIONS})")
+        self.step_count += 1
+        direction = -1.0 if action < 3 else 1.0
+        tilt = np.radians(self.params.tilt_angles_deg[action % 3])
+        self._run_guarded(lambda: self._act(tilt, direction))
+        noise = self.rng.normal(0.0, self.params.label_noise_deg)
+        return self.observe(), _wrap_degrees(self.marker_angle_deg() + noise)
+
+    @property
+    def plant_context(self):
+        """The plant's mutable context inside the running simulation."""
+        return self._plant_context
+
+    def marker_angle_deg(self):
+        """True marker angle relative to the gripper: of z_M from x_G towards z_G, degrees."""
+        axis_G = self._X_GM().rotation().matrix()[:, 2]
+        return float(np.degrees(np.arctan2(axis_G[2], axis_G[0])))
+
+    def observe(self):
+        """Haptic features of the current state (see :func:`image_moments`)."""
+        return image_moments(self.taxel_images(), self._dimensions.pad_size)
+
+    def taxel_images(self):
+        """Pressure images of both pads: the hydroelastic pressure field binned into taxels.
+
+        The normal force of each piece of the contact surface, ``p * area`` times the cosine
+        between its normal and the pad normal, goes to the taxel under it; the taxels are
+        bins of the pad face, not separate geometries.
+
+        Returns
+        -------
+        ndarray of shape (2, n_rows, n_columns)
+            Normal force per taxel, N; rows along z_G, columns along x_G.
+        """
+        images = np.zeros((N_PADS, *self.params.taxel_grid_shape))
+        for pad_index, surface in self._pad_contact_surfaces():
+            self._bin_surface(surface, pad_index, images[pad_index])
+        return images
+
+    def pad_normal_forces(self):
+        """Drake's total contact force on each pad along the pad normal, N; shape (2,).
+
+        The cross-check of :meth:`taxel_images`: ``taxel_images().sum(axis=(1, 2))`` agrees.
+        """
+        contact_results = self._contact_results()
+        forces = np.zeros(N_PADS)
+        for index in range(contact_results.num_hydroelastic_contacts()):
+            info = contact_results.hydroelastic_contact_info(index)
+            surface = info.contact_surface()
+            for pad_index, pad_id in enumerate(self.handles.pad_geometry_ids):
+                if pad_id in (surface.id_M(), surface.id_N()):
+                    y_W = self._X_WP(pad_index).rotation().matrix()[:, 1]
+                    forces[pad_index] += abs(info.F_Ac_W().translational() @ y_W)
+        return forces
+
+    # ------------------------------------------------------------- contact and taxels
+    def _contact_results(self):
+        return self.handles.plant.get_contact_results_output_port().Eval(self._plant_context)
+
+    def _pad_contact_surfaces(self):
+        contact_results = self._contact_results()
+        for index in range(contact_results.num_hydroelastic_contacts()):
+            surface = contact_results.hydroelastic_contact_info(index).contact_surface()
+            for pad_index, pad_id in enumerate(self.handles.pad_geometry_ids):
+                if pad_id in (surface.id_M(), surface.id_N()):
+                    yield pad_index, surface
+
+    def _X_WP(self, pad_index):
+        X_WF = self._fingers[pad_index].EvalPoseInWorld(self._plant_context)
+        return X_WF @ self._dimensions.X_FP[pad_index]
+
+    def _bin_surface(self, surface, pad_index, image):
+        """Add one contact surface's normal force to a pad image.
+
+        Each polygon is split into the triangles of a fan around its centroid; a triangle adds
+        ``p(triangle centroid) * area * |n . y_P|`` to the taxel under its centroid, so the
+        image is not aliased by polygons that straddle two taxels.
+        """
+        if surface.is_triangle():
+            mesh, field = surface.tri_mesh_W(), surface.tri_e_MN()
+        else:
+            mesh, field = surface.poly_mesh_W(), surface.poly_e_MN()
+        X_WP = self._X_WP(pad_index)
+        y_W = X_WP.rotation().matrix()[:, 1]
+        centroids_W, forces = [], []
+        for face in range(mesh.num_elements()):
+            centroid_W = mesh.element_centroid(face)
+            element = mesh.element(face)
+            corners_W = np.array(
+                [mesh.vertex(element.vertex(i)) for i in range(element.num_vertices())]
+            )
+            next_corners_W = np.roll(corners_W, -1, axis=0)
+            triangle_centroids_W = (centroid_W + corners_W + next_corners_W) / 3
+            areas = 0.5 * np.linalg.norm(
+                np.cross(corners_W - centroid_W, next_corners_W - centroid_W), axis=1
+            )
+            # the pressure is linear over a polygon: p(x) = p(c) + grad p . (x - c)
+            pressures = field.EvaluateCartesian(face, centroid_W) + (
+                triangle_centroids_W - centroid_W
+            ) @ field.EvaluateGradient(face)
+            centroids_W.append(triangle_centroids_W)
+            forces.append(pressures * areas * abs(mesh.face_normal(face) @ y_W))
+        if not forces:
+            return
+        p_PC = X_WP.inverse().multiply(np.concatenate(centroids_W).T)
+        fraction = p_PC[[2, 0]] / self._dimensions.pad_size[[2, 0], None] + 0.5
+        grid_shape = np.array(image.shape)[:, None]
+        rows, columns = np.clip((fraction * grid_shape).astype(int), 0, grid_shape - 1)
+        np.add.at(image, (rows, columns), np.concatenate(forces))
+
+    def _table_contact_force(self):
+        """Magnitude of the marker-table contact force, N (hydroelastic or point fallback)."""
+        contact_results = self._contact_results()
+        pair = {self.handles.table_geometry_id, self.handles.marker_geometry_id}
+        force = 0.0
+        for index in range(contact_results.num_hydroelastic_contacts()):
+            info = contact_results.hydroelastic_contact_info(index)
+            if {info.contact_surface().id_M(), info.contact_surface().id_N()} == pair:
+                force += np.linalg.norm(info.F_Ac_W().translational())
+        for index in range(contact_results.num_point_pair_contacts()):
+            info = contact_results.point_pair_contact_info(index)
+            if {info.point_pair().id_A, info.point_pair().id_B} == pair:
+                force += np.linalg.norm(info.contact_force())
+        return force
+
+    # ----------------------------------------------------------------- kinematics
+    def _X_GM(self):
+        X_WG = self._palm.EvalPoseInWorld(self._plant_context)
+        return X_WG.inverse() @ self._marker_body.EvalPoseInWorld(self._plant_context)
+
+    def _place_gripper(self, X_GM, lift_height, tilt):
+        """Kinematic re-placement: gripper at (x, z, tilt), marker kept in the hand, at rest."""
+        plant, context = self.handles.plant, self._plant_context
+        slider_position = self._dimensions.table_edge_x - self.params.edge_clearance
+        self._set_point[:] = [slider_position, lift_height, tilt]
+        self._joints["x_slider"].set_translation(context, self._set_point[0])
+        self._joints["lift"].set_translation(context, lift_height)
+        self._joints["tilt"].set_angle(context, tilt)
+        X_WG = self._palm.EvalPoseInWorld(context)
+        plant.SetFreeBodyPose(context, self._marker_body, X_WG @ X_GM)
+        plant.SetVelocities(context, np.zeros(plant.num_velocities()))
+        self._command(0.0)
+        self._apply_gravity_compensation_and_squeeze()
+
+    def _start_height(self, X_GM, tilt, direction):
+        """Lift height at which the marker clears the table by ``approach_clearance``.
+
+        Downwards (``direction < 0``) the lowest point of the marker beyond the edge sits that
+        far above the table top; upwards its highest point that far below the table bottom.
+        """
+        dims, params = self._dimensions, self.params
+        s = np.linspace(-dims.marker_length / 2, dims.marker_length / 2, _AXIS_SAMPLES)
+        p_GA = X_GM.translation()[:, None] + np.outer(X_GM.rotation().matrix()[:, 2], s)
+        R_WG = RotationMatrix.MakeYRotation(-tilt)  # the tilt joint turns about -y
+        p_WA = R_WG.matrix() @ p_GA + [[dims.table_edge_x - params.edge_clearance], [0], [0]]
+        beyond_edge = p_WA[0] >= dims.table_edge_x - dims.marker_radius
+        clearance = params.approach_clearance + dims.marker_radius
+        if direction < 0:
+            lowest = p_WA[2, beyond_edge].min() if beyond_edge.any() else 0.0
+            return dims.table_top_z + clearance - lowest
+        highest = p_WA[2, beyond_edge].max() if beyond_edge.any() else 0.0
+        return dims.table_bottom_z - clearance - highest
+
+    # ------------------------------------------------------------------- control
+    def _command(self, lift_velocity):
+        desired_state = np.concatenate([self._set_point, [0.0, lift_velocity, 0.0]])
+        source = self.handles.desired_state_source
+        source_context = source.GetMyMutableContextFromRoot(self._root_context)
+        source.get_mutable_source_value(source_context).set_value(desired_state)
+
+    def _apply_gravity_compensation_and_squeeze(self):
+        plant, context = self.handles.plant, self._plant_context
+        generalized_force = -plant.CalcGravityGeneralizedForces(context)
+        marker_dofs = plant.GetVelocitiesFromArray(
+            self.handles.marker, np.arange(plant.num_velocities())
+        ).astype(int)
+        generalized_force[marker_dofs] = 0.0
+        for joint_name in _FINGER_JOINTS:
+            generalized_force[self._joints[joint_name].velocity_start()] = self.params.squeeze_force
+        source = self.handles.applied_force_source
+        source_context = source.GetMyMutableContextFromRoot(self._root_context)
+        source.get_mutable_source_value(source_context).set_value(generalized_force)
+
+    def _act(self, tilt, direction):
+        X_GM = self._X_GM()
+        self._place_gripper(X_GM, self._start_height(X_GM, tilt, direction), tilt)
+        self._hold(self.params.settle_time)
+        self._push(direction)
+
+    def _push(self, direction):
+        """Move until contact, ``overshoot`` further, dwell, return, settle (Sec. IV-A)."""
+        params = self.params
+        lift_start = self._set_point[1]
+        touched = self._drive_lift(lift_start + direction * params.max_stroke, stop_on_contact=True)
+        if touched:
+            lift_at_contact = self._joints["lift"].get_translation(self._plant_context)
+            self._drive_lift(lift_at_contact + direction * params.overshoot, stop_on_contact=False)
+            self._hold(params.dwell_time)
+        self._drive_lift(lift_start, stop_on_contact=False)
+        self._hold(params.settle_time)
+
+    def _drive_lift(self, target, stop_on_contact):
+        """Ramp the lift set point to ``target`` at ``push_speed``; True if contact stopped it."""
+        params = self.params
+        increment = params.push_speed * params.control_period
+        while abs(target - self._set_point[1]) > 1e-9:
+            change = np.clip(target - self._set_point[1], -increment, increment)
+            self._set_point[1] += change
+            self._command(change / params.control_period)
+            self._advance(params.control_period)
+            if stop_on_contact and self._table_contact_force() > params.contact_force_threshold:
+                return True
+        return False
+
+    def _hold(self, duration):
+        self._command(0.0)
+        self._advance(duration)
+
+    def _advance(self, duration):
+        self._simulator.AdvanceTo(self._root_context.get_time() + duration)
+        self._check_finite()
+
+    def _check_finite(self):
+        state = self.handles.plant.GetPositionsAndVelocities(self._plant_context)
+        if not np.all(np.isfinite(state)):
+            raise SimulationDiverged(self._where("the state has NaN or inf"))
+
+    # ------------------------------------------------------------ divergence checks
+    def _where(self, reason):
+        return f"in-hand world diverged (seed={self.params.seed}, step={self.step_count}): {reason}"
+
+    def _run_guarded(self, run):
+        """Run a motion, then check the state; Drake's solver errors become SimulationDiverged."""
+        self._check_finite()
+        try:
+            run()
+        except SimulationDiverged:
+            raise
+        except RuntimeError as error:
+            raise SimulationDiverged(self._where(f"Drake failed: {error}")) from error
+        self._check_state()
+
+    def _check_state(self):
+        reason = self._penetration_problem() or self._grasp_problem()
+        if reason:
+            raise SimulationDiverged(self._where(reason))
+
+    def _penetration_problem(self):
+        query_object = self.handles.plant.get_geometry_query_input_port().Eval(self._plant_context)
+        depths = [pair.depth for pair in query_object.ComputePointPairPenetration()]
+        if depths and max(depths) > self.params.max_penetration:
+            return (
+                f"penetration {max(depths) * 1e3:.2f} mm exceeds"
+                f" max_penetration={self.params.max_penetration * 1e3:.2f} mm"
+            )
+        return None
+
+    def _grasp_problem(self):
+        X_GM = self._X_GM()
+        axis_G, p_GM = X_GM.rotation().matrix()[:, 2], X_GM.translation()
+        along = -p_GM @ axis_G  # where the grasp centre lies along the marker axis
+        off_axis = np.linalg.norm(p_GM + along * axis_G)
+        dims = self._dimensions
+        if abs(along) > dims.marker_length / 2 or off_axis > dims.pad_size[2]:
+            return f"lost grasp: the marker is no longer between the pads (off by {off_axis:.4f} m)"
+        pad_forces = self.pad_normal_forces()
+        minimum = self.params.min_grip_fraction * self.params.squeeze_force
+        if pad_forces.min() < minimum:
+            return f"lost grasp: pad forces {np.round(pad_forces, 3)} N below {minimum:.3f} N"
+        return None
+
+
+def simulate_trace(params, n_actions, progress=None):
+    """Simulate ``n_actions`` random actions from a fresh world (paper 000, Sec. IV-A).
+
+    One Generator seeded by ``params.seed`` draws the initial angle, the actions and the label
+    noise; Drake itself is deterministic, so the same params give the same trace.
+
+    Parameters
+    ----------
+    params : InHandParams
+    n_actions : int
+        Number of actions, >= 1.
+    progress : callable, optional
+        Called as ``progress(step, n_actions)`` after each step.
+
+    Returns
+    -------
+    psrcore.data.Trajectory
+        ``actions`` (n_actions,), ``observations`` (n_actions, 6) pressure moments and
+        ``labels`` (n_actions,) noisy marker angles in degrees.
+
+    Raises
+    ------
+    SimulationDiverged
+        If any step diverges; no partial trace is returned.
+    """
+    if isinstance(n_actions, bool) or not isinstance(n_actions, int | np.integer):
+        raise TypeError(f"n_actions={n_actions!r} must be an int")
+    if n_actions < 1:
+        raise ValueError(f"n_actions={n_actions} must be >= 1")
+    rng = np.random.default_rng(params.seed)
+    world = InHandWorld(params, rng=rng)
+    actions = rng.integers(N_ACTIONS, size=n_actions)
+    observations = np.empty((n_actions, world.n_features))
+    labels = np.empty(n_actions)
+    for step, action in enumerate(actions):
+        observations[step], labels[step] = world.step(int(action))
+        if progress is not None:
+            progress(step + 1, n_actions)
+    return Trajectory(actions, observations, labels)

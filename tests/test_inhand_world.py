@@ -1,0 +1,163 @@
+"""The Drake in-hand world of paper 000 (Sec. IV-A, Fig. 2): pushes, haptics, divergence."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pydrake")
+
+from envs_drake.inhand import (  # noqa: E402  (after the importorskip)
+    InHandParams,
+    InHandWorld,
+    SimulationDiverged,
+    simulate_trace,
+)
+
+pytestmark = pytest.mark.drake
+
+# Small durations: 4 ms steps and a short first settle keep the whole file well under 2 min.
+FAST = {"time_step": 4e-3, "initial_settle_time": 0.1}
+N_TRACE = 12
+
+
+def _angle_change(before, after):
+    return (after - before + 180.0) % 360.0 - 180.0
+
+
+@pytest.fixture(scope="module")
+def world():
+    return InHandWorld(InHandParams(seed=1, **FAST))
+
+
+@pytest.fixture(scope="module")
+def trace():
+    return simulate_trace(InHandParams(seed=3, **FAST), N_TRACE)
+
+
+@pytest.mark.parametrize("tilt_index", [0, 1, 2])
+def test_down_and_up_pushes_turn_the_marker_opposite_ways(world, tilt_index):
+    world.reset(0.0)
+    world.step(tilt_index)  # downwards: the paper's actions 1-3
+    turned_by_down = _angle_change(0.0, world.marker_angle_deg())
+    world.reset(0.0)
+    world.step(3 + tilt_index)  # upwards: the paper's actions 4-6
+    turned_by_up = _angle_change(0.0, world.marker_angle_deg())
+    assert turned_by_down > 2.0
+    assert turned_by_up < -2.0
+
+
+def test_marker_is_held_by_friction_without_edge_contact(world):
+    # pointing straight up the marker never reaches beyond the edge at tilt 0
+    world.reset(90.0)
+    settled = world.marker_angle_deg()
+    assert abs(settled - 90.0) < 0.5
+    for action in (1, 4):
+        world.step(action)
+        assert abs(_angle_change(settled, world.marker_angle_deg())) < 0.5
+
+
+def test_labels_are_the_angle_plus_small_noise(world):
+    world.reset(10.0)
+    errors = []
+    for action in (2, 3, 0, 5):
+        _, label = world.step(action)
+        errors.append(_angle_change(world.marker_angle_deg(), label))
+    assert np.max(np.abs(errors)) < 5 * world.params.label_noise_deg
+    assert np.std(errors) > 0
+
+
+def test_grasp_survives_a_random_sequence(trace):
+    assert trace.actions.shape == (N_TRACE,)
+    assert trace.observations.shape == (N_TRACE, InHandWorld.n_features)
+    assert trace.labels.shape == (N_TRACE,)
+    assert np.all(np.isfinite(trace.observations))
+    assert set(np.unique(trace.actions)) <= set(range(InHandWorld.n_actions))
+    assert np.ptp(trace.labels) > 5.0  # the marker moved
+
+
+def test_same_seed_reproduces_the_trace_exactly(trace):
+    again = simulate_trace(InHandParams(seed=3, **FAST), N_TRACE)
+    np.testing.assert_array_equal(again.actions, trace.actions)
+    np.testing.assert_array_equal(again.observations, trace.observations)
+    np.testing.assert_array_equal(again.labels, trace.labels)
+
+
+def test_progress_callback_sees_every_step():
+    calls = []
+    simulate_trace(InHandParams(seed=4, **FAST), 2, progress=lambda *args: calls.append(args))
+    assert calls == [(1, 2), (2, 2)]
+
+
+def test_taxel_forces_sum_to_drakes_contact_force(world):
+    world.reset(20.0)
+    world.step(2)
+    world.step(4)
+    images = world.taxel_images()
+    assert images.shape == (2, *world.params.taxel_grid_shape)
+    assert np.all(images >= 0)
+    np.testing.assert_allclose(images.sum(axis=(1, 2)), world.pad_normal_forces(), rtol=0.05)
+    np.testing.assert_allclose(world.pad_normal_forces(), world.params.squeeze_force, rtol=0.1)
+
+
+@pytest.mark.parametrize("angle", [20.0, -40.0])
+def test_haptic_features_do_not_disambiguate_the_marker_angle(world, trace, angle):
+    # Fig. 2(b) right: the marker pointing one way or the opposite way (180 degrees apart)
+    # presses the same strip into the pads, while 20 degrees of turn is clearly visible.
+    spread = trace.observations.std(axis=0)
+    features = world.reset(angle)
+    opposite = world.reset(angle + 180.0)
+    turned = world.reset(angle + 20.0)
+    ambiguous_distance = np.linalg.norm((features - opposite) / spread)
+    turned_distance = np.linalg.norm((features - turned) / spread)
+    assert ambiguous_distance < 1.0
+    assert ambiguous_distance < 0.3 * turned_distance
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [
+        ("time_step", 0.0),
+        ("squeeze_force", -1.0),
+        ("push_effort_limit", float("nan")),
+        ("overshoot", 0.5),
+        ("seed", -1),
+        ("tilt_angles_deg", (0.0, 10.0)),
+        ("taxel_grid_shape", (4, 1)),
+        ("initial_angle_range_deg", (10.0, -10.0)),
+        ("min_grip_fraction", 1.5),
+        ("label_noise_deg", -0.1),
+    ],
+)
+def test_bad_params_name_the_field(field, value):
+    with pytest.raises(ValueError, match=f"InHandParams.{field}="):
+        InHandParams(**{field: value})
+
+
+def test_bad_action_is_rejected(world):
+    with pytest.raises(ValueError, match="action=6"):
+        world.step(6)
+    with pytest.raises(TypeError, match="action="):
+        world.step(1.0)
+
+
+@pytest.mark.parametrize("squeeze_force", [0.02, 300.0])
+def test_dropping_or_crushing_the_marker_is_detected(squeeze_force):
+    params = InHandParams(seed=7, squeeze_force=squeeze_force, **FAST)
+    with pytest.raises(SimulationDiverged, match=r"seed=7, step=0\): lost grasp"):
+        InHandWorld(params)
+
+
+def test_nan_state_is_detected_with_seed_and_step():
+    world = InHandWorld(InHandParams(seed=5, **FAST))
+    world.step(1)
+    world.step(4)
+    state = world.plant_context.get_mutable_discrete_state_vector()
+    values = state.CopyToVector()
+    values[0] = np.nan  # the slider position
+    state.SetFromVector(values)
+    with pytest.raises(SimulationDiverged, match=r"seed=5, step=3\)"):
+        world.step(1)
+
+
+def test_trace_length_is_validated():
+    with pytest.raises(ValueError, match="n_actions=0"):
+        simulate_trace(InHandParams(**FAST), 0)
