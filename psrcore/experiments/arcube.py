@@ -17,6 +17,7 @@ from psrcore.planning.belief import MIPlanner, run_trials
 from psrcore.utils.plotting import pyplot
 from psrcore.utils.random import make_rng
 from psrcore.utils.stats import mean_interval, wilson_interval
+from psrcore.utils.tables import prepend_columns
 
 EXPERIMENT = "arcube"
 _LOG = logging.getLogger(__name__)
@@ -95,13 +96,7 @@ def sweep_point_tables(n_objects, planner, seed, trials, **planner_params):
         step_rows,
         columns=["trial", "step", "action", "status", "entropy_bits", "planning_time_s"],
     )
-    return _prepend(trial_table, point), _prepend(step_table, point)
-
-
-def _prepend(table, columns):
-    for position, (name, value) in enumerate(columns.items()):
-        table.insert(position, name, value)
-    return table
+    return prepend_columns(trial_table, point), prepend_columns(step_table, point)
 
 
 def summarise(trial_table):

@@ -16,6 +16,7 @@ from psrcore.data import Trajectory
 from psrcore.planning.embedded import BeliefSpace
 from psrcore.tpsr import TPSR
 from psrcore.utils.stats import mean_interval
+from psrcore.utils.tables import prepend_columns
 
 EXPERIMENT = "inhand"
 _LOG = logging.getLogger(__name__)
@@ -176,9 +177,7 @@ def goal_rows(summary, point):
 def _with_point(table, point):
     columns = {"experiment": EXPERIMENT, "method": point["features"]}
     columns.update({k: v for k, v in point.items() if k != "features"})
-    for position, (name, value) in enumerate(columns.items()):
-        table.insert(position, name, value)
-    return table
+    return prepend_columns(table, columns)
 
 
 def summarise_filtering(tidy):

@@ -29,3 +29,10 @@ def write_table(frame, csv_path, md_path=None, float_format="%.6g"):
         text = frame.to_markdown(index=False, floatfmt=float_format.lstrip("%"))
         with atomic_path(md_path) as tmp:
             Path(tmp).write_text(text + "\n")
+
+
+def prepend_columns(table, columns):
+    """Insert constant ``columns`` (name -> value) at the front of ``table``, in order."""
+    for position, (name, value) in enumerate(columns.items()):
+        table.insert(position, name, value)
+    return table
