@@ -185,19 +185,27 @@ class TPSR(BaseEstimator):
         strings[:, 1::2] = self.n_actions_ + symbols
         return strings
 
-    def _fit_window_features(self, windows, rng):
+    def _encode_windows(self, windows):
+        """Feature input of the history (first m steps) and test (last m) of each window."""
         m = self.window
         history = self._encode(windows.actions[:, :m], windows.observations[:, :m])
         test = self._encode(windows.actions[:, m:], windows.observations[:, m:])
+        return history, test
+
+    def _features(self, history, test):
+        """phi_H with the constant feature (the normaliser e) appended, and phi_T."""
+        phi_H = self.features_.transform(history)
+        return np.hstack([phi_H, np.ones((len(phi_H), 1))]), self.features_.transform(test)
+
+    def _fit_window_features(self, windows, rng):
+        history, test = self._encode_windows(windows)
         self.center_windows_ = np.sort(rng.choice(len(windows), self.n_centers, replace=False))
         if self.features == "rbf":
             self.features_ = RBFFeatures(bandwidth=self.bandwidth)
         else:
             self.features_ = StringKernelFeatures(self.decay, self.subsequence_length)
         self.features_.fit(history[self.center_windows_])
-        phi_H = self.features_.transform(history)
-        phi_H = np.hstack([phi_H, np.ones((len(phi_H), 1))])  # constant feature: e
-        return phi_H, self.features_.transform(test)
+        return self._features(history, test)
 
     def window_features(self, trajectories):
         """Indicative and characteristic features of the suffix windows of ``trajectories``.
@@ -206,12 +214,7 @@ class TPSR(BaseEstimator):
         (n_windows, n_centers); the last indicative feature is the constant one.
         """
         check_is_fitted(self, "features_")
-        windows = suffix_windows(trajectories, self.window)
-        m = self.window
-        history = self._encode(windows.actions[:, :m], windows.observations[:, :m])
-        test = self._encode(windows.actions[:, m:], windows.observations[:, m:])
-        phi_H = self.features_.transform(history)
-        return np.hstack([phi_H, np.ones((len(phi_H), 1))]), self.features_.transform(test)
+        return self._features(*self._encode_windows(suffix_windows(trajectories, self.window)))
 
     def _fit_state_space(self, phi_H, phi_T):
         Sigma_H = phi_H.mean(axis=0)  # eq. 4

@@ -252,8 +252,11 @@ class ARCubeWorld:
         if self.is_view_action(action):
             return self._joint_view_probabilities(belief_after, objects)
         converged = np.einsum("ox,ox->o", belief_after, self._status_after(action, objects))
-        mass = belief_after.sum(axis=1)
-        return np.stack([mass - converged, converged], axis=1) @ self._flip.T
+        return self._binary_joint(belief_after.sum(axis=1), converged)
+
+    def _binary_joint(self, mass, converged):
+        """P(o, z) of a binary status from the belief mass where it converges without noise."""
+        return np.stack([mass - converged, converged], axis=-1) @ self._flip.T
 
     def grouped_joint_outcome_probabilities(self, belief, objects=None):
         """P(o, z | a) for every action at once, grouped by outcome space.
@@ -283,8 +286,7 @@ class ARCubeWorld:
         if len(binary):
             predicted = belief[:, self._previous_aspect[binary]].transpose(1, 0, 2)
             converged = np.einsum("aox,aox->ao", predicted, self._binary_status[:, objects])
-            mass = predicted.sum(axis=2)
-            joint = np.stack([mass - converged, converged], axis=2) @ self._flip.T
+            joint = self._binary_joint(predicted.sum(axis=2), converged)
             groups.append((binary, predicted, joint))
         views = self._view_actions
         if len(views):

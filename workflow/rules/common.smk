@@ -78,8 +78,7 @@ for _n in INHAND["n_windows"]:
             f"{INHAND['model']['n_centers']}, {_inhand_windows}] (the windows that "
             "inhand.data.train_chunks x actions_per_chunk give)"
         )
-for _key in ("rank", "n_windows", "seed"):
-    _plural = {"rank": "ranks", "n_windows": "n_windows", "seed": "seeds"}[_key]
+for _key, _plural in (("rank", "ranks"), ("n_windows", "n_windows"), ("seed", "seeds")):
     _require_member(
         f"inhand.figures.{_key}",
         INHAND["figures"][_key],
