@@ -88,7 +88,12 @@ class InHandParams:
     tilt_angles_deg : tuple of 3 floats
         Gripper angles of Fig. 2(a), degrees (positive raises the fingertips).
     edge_clearance : float
-        Horizontal distance from the grasp centre to the table edge, m.
+        Horizontal distance from the grasp centre to the table edge, m. Longer than the short
+        end (``marker_length / 2 - grasp_offset`` plus the radius), so only the long end reaches
+        the table: a push turns the marker only where the long end points over the edge, and
+        the responses at +angle and at angle - 180 deg differ. At 2 cm both ends reach and the
+        lever is the edge distance for either, which makes the turn map nearly symmetric under
+        a half turn and the two ends indistinguishable.
     grasp_offset : float
         Distance along the marker from its centre to the grasp point, m; the long end is +z_M.
         Held off-centre, the marker pointing up (+90) and pointing down (-90) press the same
@@ -120,7 +125,7 @@ class InHandParams:
     initial_settle_time: float = 0.2
     control_period: float = 0.01
     tilt_angles_deg: tuple = (-45.0, 0.0, 45.0)
-    edge_clearance: float = 0.02
+    edge_clearance: float = 0.035
     grasp_offset: float = 0.04
     taxel_grid_shape: tuple = (4, 6)
     label_noise_deg: float = 1.0

@@ -13,6 +13,7 @@ from psrcore.experiments.inhand import (
     fit_model_and_space,
     goal_summary,
     robust_update,
+    summarise_goals,
     training_prefix,
 )
 
@@ -108,3 +109,31 @@ def test_robust_update_restarts_on_a_failed_normaliser_or_an_unseen_action(fitte
     assert restarted and np.allclose(state, b)
     with pytest.raises(ValueError):
         robust_update(model, b[:-1], 0, 0)  # any other error still stops
+
+
+def test_goal_summary_counts_seeds_reaching_at_least_three_goals():
+    import pandas as pd
+
+    # seed 0 reaches goals 0-2 (3 of 4), seed 1 only goal 0
+    reached = {0: [1, 1, 1, 0], 1: [1, 0, 0, 0]}
+    rows = [
+        {
+            "method": "rbf",
+            "rank": 5,
+            "n_windows": 10,
+            "seed": seed,
+            "goal_index": g,
+            "goal": f"g{g}",
+            "metric": "success",
+            "value": v,
+        }
+        for seed, values in reached.items()
+        for g, v in enumerate(values)
+    ]
+    summary = summarise_goals(pd.DataFrame(rows))
+    last = summary.iloc[-1]
+    assert last["goal"] == "at least 3 of 4" and last["goal_index"] == 4
+    assert last["success_rate"] == 0.5 and last["success_rate_seeds"] == 2
+    assert summary["success_rate"].tolist() == [1.0, 0.5, 0.5, 0.0, 0.5]
+    assert (summary["success_rate_ci95_low"] >= 0).all()
+    assert (summary["success_rate_ci95_high"] <= 1).all()

@@ -147,3 +147,20 @@ def test_group_intervals_by_hand():
         table.iloc[0, 2:].astype(float), [3, 2, 2 - half, 2 + half], rtol=1e-6
     )
     np.testing.assert_allclose(table.iloc[1, 2:].astype(float), [1, 5, 5, 5])  # one value
+
+
+def test_group_intervals_proportion_is_wilson():
+    import pandas as pd
+
+    from psrcore.utils.stats import group_intervals
+
+    # 1 success of 4: Wilson 95% interval by hand (z = 1.959964)
+    rows = pd.DataFrame({"k": "a", "value": [1, 0, 0, 0]})
+    z, n, p = 1.959964, 4, 0.25
+    centre = (p + z**2 / (2 * n)) / (1 + z**2 / n)
+    half = z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / (1 + z**2 / n)
+    table = group_intervals(rows, ["k"], proportion=True)
+    np.testing.assert_allclose(
+        table.iloc[0, 1:].astype(float), [4, 0.25, centre - half, centre + half], rtol=1e-6
+    )
+    assert table["ci95_low"].iloc[0] > 0  # never below 0, unlike a t interval

@@ -209,16 +209,29 @@ def summarise_filtering(tidy):
     return error.merge(axis, on=keys, how="left")
 
 
-def summarise_goals(tidy):
-    """Per goal and sweep point: success rate and steps, mean and 95% CI over seeds."""
+def summarise_goals(tidy, min_goals=3):
+    """Per goal and sweep point: success rate (Wilson 95% CI) and steps (t CI) over seeds.
+
+    A last row per sweep point, goal ``"at least {min_goals} of {n}"``, is the share of seeds
+    whose closed-loop run reached at least ``min_goals`` of the ``n`` goals.
+    """
     keys = ["method", "rank", "n_windows", "goal_index", "goal"]
-    success = _summarise(tidy[tidy["metric"] == "success"], keys, "success_rate")
+    outcomes = tidy[tidy["metric"] == "success"]
+    point = ["method", "rank", "n_windows", "seed"]
+    per_seed = outcomes.groupby(point, as_index=False).agg(
+        value=("value", "sum"), n_goals=("goal_index", "nunique")
+    )
+    per_seed["value"] = (per_seed["value"] >= min_goals).astype(int)
+    per_seed["goal_index"] = per_seed["n_goals"]
+    per_seed["goal"] = [f"at least {min_goals} of {n}" for n in per_seed["n_goals"]]
+    outcomes = pd.concat([outcomes, per_seed], ignore_index=True)
+    success = _summarise(outcomes, keys, "success_rate", proportion=True)
     steps = _summarise(tidy[tidy["metric"] == "steps"].dropna(subset=["value"]), keys, "steps")
     return success.merge(steps, on=keys, how="left")
 
 
-def _summarise(rows, keys, name):
-    summary = group_intervals(rows, keys)
+def _summarise(rows, keys, name, proportion=False):
+    summary = group_intervals(rows, keys, proportion=proportion)
     summary.columns = [*keys, f"{name}_seeds", name, f"{name}_ci95_low", f"{name}_ci95_high"]
     return summary
 

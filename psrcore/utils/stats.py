@@ -22,14 +22,20 @@ def wilson_interval(successes, n, confidence=0.95):
     return centre - half, centre + half
 
 
-def group_intervals(rows, keys, value="value", confidence=0.95):
-    """Per group of ``keys``: count, mean and Student t interval of the column ``value``.
+def group_intervals(rows, keys, value="value", confidence=0.95, proportion=False):
+    """Per group of ``keys``: count, mean and 95% interval of the column ``value``.
+
+    The interval is Student's t of the mean, or with ``proportion=True`` (``value`` holds 0/1
+    outcomes) the Wilson score interval, which stays inside [0, 1].
 
     Returns a DataFrame with columns ``[*keys, "n", "mean", "ci95_low", "ci95_high"]``,
     one row per group in sorted key order.
     """
     records = []
     for key, group in rows.groupby(keys, sort=True):
-        low, high = mean_interval(group[value], confidence)
+        if proportion:
+            low, high = wilson_interval(group[value].sum(), len(group), confidence)
+        else:
+            low, high = mean_interval(group[value], confidence)
         records.append((*key, len(group), group[value].mean(), low, high))
     return pd.DataFrame(records, columns=[*keys, "n", "mean", "ci95_low", "ci95_high"])
