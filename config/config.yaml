@@ -98,6 +98,7 @@ wam:
   seeds: [0, 1]
   model:
     ridge: 1.0e-3
+    observation_ridge: 1.0e-6
     bandwidth: median
     test_length: 1
   evaluation:

@@ -24,8 +24,11 @@ def _windows(scaled_actions, scaled_observations, starts, length):
 class DenseHSEPSR(BaseEstimator):
     """Dense exact HSE-PSR with the parameters of :class:`psrcore.hsepsr.HSEPSR`."""
 
-    def __init__(self, ridge=1e-3, bandwidth="median", test_length=1, random_state=0):
+    def __init__(
+        self, ridge=1e-3, observation_ridge=None, bandwidth="median", test_length=1, random_state=0
+    ):
         self.ridge = ridge
+        self.observation_ridge = observation_ridge
         self.bandwidth = bandwidth
         self.test_length = test_length
         self.random_state = random_state
@@ -35,6 +38,7 @@ class DenseHSEPSR(BaseEstimator):
         # the same bandwidths and scaling as the low-rank model
         scaling = HSEPSR(
             ridge=self.ridge,
+            observation_ridge=self.observation_ridge,
             bandwidth=self.bandwidth,
             test_length=self.test_length,
             random_state=self.random_state,
@@ -53,6 +57,7 @@ class DenseHSEPSR(BaseEstimator):
         self.observations_ = np.asarray(observations[samples], dtype=np.float64)
         n = len(samples)
         self.mu_ = self.ridge * n
+        self.observation_mu_ = scaling.observation_lambda() * n
         self.G_TT_ = gaussian_kernel(tests, tests, 1.0)
         self.G_TTp_ = gaussian_kernel(tests, shifted, 1.0)
         self.G_AA_ = gaussian_kernel(self.actions_, self.actions_, 1.0)
@@ -90,7 +95,7 @@ class DenseHSEPSR(BaseEstimator):
         k_o = gaussian_kernel(self.observation_vectors_, o[None, :], 1.0)[:, 0]
         Lambda = np.diag(weights)
         posterior = np.linalg.solve(
-            Lambda @ self.G_OO_ + self.mu_ * np.eye(len(weights)), Lambda @ k_o
+            Lambda @ self.G_OO_ + self.observation_mu_ * np.eye(len(weights)), Lambda @ k_o
         )
         return positive_weights(posterior, weights)
 

@@ -21,12 +21,13 @@ their cluster means ``Lbar = mean of L over the cluster``. (Clustering on the
 extended tests, ``test_length + 1`` steps, costs one more factorisation and was
 no more accurate on the linear-Gaussian test system, nor on the benchmark.)
 Writing ``m_c`` for the mass of cluster c (the sum of its samples' weights),
-``N = diag(cluster sizes)``, ``Gbar_X = Lbar_X Lbar_X^T`` and ``mu = ridge * T``,
+``N = diag(cluster sizes)``, ``Gbar_X = Lbar_X Lbar_X^T``, ``mu = ridge * T`` and
+``mu_O = observation_ridge * T`` (the same unless set),
 eqs. 18-20 with every sample replaced by its cluster mean are, exactly::
 
     (18)  m~   = (Gbar_TT + mu N^-1)^-1 Gbar_TT' m
     (19)  m^a  = m~ o (N^-1 (Gbar_AA + mu N^-1)^-1 kbar_A(a))
-    (20)  m^ao = (diag(m^a) Gbar_OO + mu I)^-1 diag(m^a) kbar_O(o)
+    (20)  m^ao = (diag(m^a) Gbar_OO + mu_O I)^-1 diag(m^a) kbar_O(o)
 
 with ``kbar_X(x) = Lbar_X z_X(x)`` from the Nystrom coordinates ``z_X`` of a new
 point (kernel values against the r pivots). All operators are r x r and
@@ -59,7 +60,7 @@ information), eq. 20 to the action-conditioned state (likewise for an
 observation). Clipped weights are exactly zero, so eq. 20 is solved on the
 support only, in the symmetric form ``D (D Gbar D + mu I)^-1 D kbar`` with
 ``D = diag(m^a)^(1/2)`` by conjugate gradients: its condition number is at
-most ``1 + 1/mu`` because ``trace(D Gbar D) <= 1``.
+most ``1 + 1/mu_O`` because ``trace(D Gbar D) <= 1``.
 """
 
 import numbers
@@ -219,7 +220,15 @@ class HSEPSR(BaseEstimator):
         clusters (the state dimension). Capped at the number of samples; at that
         cap the model equals the dense one.
     ridge : float, default=1e-3
-        lambda of eqs. 18-20; the regularisers are ``lambda * T``.
+        lambda of eqs. 18-19 (and of eq. 20 unless ``observation_ridge`` is set); the
+        regularisers are ``lambda * T``.
+    observation_ridge : float or None, default=None
+        lambda of the kernel Bayes rule, eq. 20. The paper uses one lambda throughout; KBR
+        itself has two regularisers, one for the prior's operator and one for the
+        posterior's (Fukumizu, Song & Gretton 2013, eps and delta), and the two play
+        different parts here: eqs. 18-19 carry the state forward and a small lambda there
+        makes long-range predictions over-confident, while eq. 20 conditions on the
+        observation and a small lambda there sharpens the filter. None: ``ridge``.
     bandwidth : "median", float or (action, observation) pair, default="median"
         Gaussian kernel widths; "median" is the median trick [paper 001, §V-B.2]
         on a seeded subsample of 2000 rows.
@@ -254,6 +263,7 @@ class HSEPSR(BaseEstimator):
         self,
         rank=1000,
         ridge=1e-3,
+        observation_ridge=None,
         bandwidth="median",
         test_length=1,
         tol=1e-10,
@@ -262,6 +272,7 @@ class HSEPSR(BaseEstimator):
     ):
         self.rank = rank
         self.ridge = ridge
+        self.observation_ridge = observation_ridge
         self.bandwidth = bandwidth
         self.test_length = test_length
         self.tol = tol
@@ -272,6 +283,8 @@ class HSEPSR(BaseEstimator):
     def _validate_params(self):
         check_int("rank", self.rank, 1)
         _check_positive("ridge", self.ridge)
+        if self.observation_ridge is not None:
+            _check_positive("observation_ridge", self.observation_ridge)
         check_int("test_length", self.test_length, 1)
         check_int("block_size", self.block_size, 1)
         check_int("random_state", self.random_state, 0)
@@ -297,10 +310,15 @@ class HSEPSR(BaseEstimator):
         actions, observations, samples = self._fit_steps(trajectories)
         blocks = self._fit_scaling(actions, observations, samples, bandwidths)
         self.n_samples_ = len(samples)
+        self._observation_mu = self.observation_lambda() * self.n_samples_
         factors = self._fit_factors(blocks, samples)
         self._fit_clusters(factors, samples)
         self._fit_operators(factors, blocks, observations, samples)
         return self
+
+    def observation_lambda(self):
+        """lambda of eq. 20: ``observation_ridge``, or ``ridge`` when that is None."""
+        return self.ridge if self.observation_ridge is None else self.observation_ridge
 
     def _fit_steps(self, trajectories):
         """Per-step arrays and samples (:func:`training_steps`); discrete actions one-hot."""
@@ -500,7 +518,7 @@ class HSEPSR(BaseEstimator):
         else:
             gram = self._observation_gram[np.ix_(support, support)]
         root = np.sqrt(weights[support])
-        mu = self.ridge * self.n_samples_
+        mu = self._observation_mu
         # (D Gbar D + mu I) y = D kbar, m^ao = D y
         solution = _conjugate_gradient(
             lambda v: root * (gram @ (root * v)) + mu * v, root * kbar[support]

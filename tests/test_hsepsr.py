@@ -60,10 +60,15 @@ def _small_problem(seed=0, n_steps=120):
     )
 
 
-@pytest.mark.parametrize("test_length", [1, 2])
-def test_full_rank_matches_the_dense_model(test_length):
+@pytest.mark.parametrize(("test_length", "observation_ridge"), [(1, None), (2, None), (1, 1e-5)])
+def test_full_rank_matches_the_dense_model(test_length, observation_ridge):
     train, test = _small_problem()
-    params = {"ridge": 1e-3, "test_length": test_length, "bandwidth": (1.0, 0.5)}
+    params = {
+        "ridge": 1e-3,
+        "observation_ridge": observation_ridge,
+        "test_length": test_length,
+        "bandwidth": (1.0, 0.5),
+    }
     low_rank = HSEPSR(rank=500, tol=0.0, **params).fit(train)
     dense = DenseHSEPSR(**params).fit(train)
     assert low_rank.rank_ == low_rank.n_samples_ == len(train) - test_length
@@ -97,6 +102,25 @@ def test_low_rank_stays_close_to_the_dense_model():
 def fitted():
     train, test = _small_problem(n_steps=300)
     return HSEPSR(rank=60, ridge=1e-3).fit(train), train, test
+
+
+def test_observation_ridge_enters_only_the_kernel_bayes_rule():
+    train, test = _small_problem(n_steps=300)
+    shared = HSEPSR(rank=60, ridge=1e-3).fit(train)
+    same = HSEPSR(rank=60, ridge=1e-3, observation_ridge=1e-3).fit(train)
+    sharp = HSEPSR(rank=60, ridge=1e-3, observation_ridge=1e-6).fit(train)
+    np.testing.assert_array_equal(shared.filter(test), same.filter(test))
+    # eqs. 18-19 alone (actions only, from the stationary state) do not see it
+    start = shared.initial_state()
+    np.testing.assert_array_equal(
+        shared.predict_sequence(start, test.actions), sharp.predict_sequence(start, test.actions)
+    )
+
+    # eq. 20 does: a smaller lambda concentrates the filtered states
+    def entropy(states):
+        return -(states * np.log(np.where(states > 0, states, 1.0))).sum(axis=1).mean()
+
+    assert entropy(sharp.filter(test)) < entropy(shared.filter(test))
 
 
 def test_states_are_probability_vectors_and_map_is_a_training_observation(fitted):
@@ -165,6 +189,8 @@ def test_reproducible_and_clonable(fitted):
         ({"rank": 0}, ValueError, "rank=0 must be >= 1"),
         ({"rank": "big"}, TypeError, "rank='big' must be an integer"),
         ({"ridge": -1.0}, ValueError, "ridge=-1.0 must be > 0"),
+        ({"observation_ridge": 0.0}, ValueError, "observation_ridge=0.0 must be > 0"),
+        ({"observation_ridge": "small"}, TypeError, "observation_ridge='small' must be a"),
         ({"bandwidth": "mean"}, ValueError, "'mean' must be 'median'"),
         ({"bandwidth": (1.0, 2.0, 3.0)}, ValueError, "must be 'median', a number or a pair"),
         ({"bandwidth": -2.0}, ValueError, "bandwidth=-2.0 must be > 0"),

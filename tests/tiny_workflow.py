@@ -72,7 +72,12 @@ TINY = {
         "train_sizes": [100],
         "ranks": [20],
         "seeds": [0],
-        "model": {"ridge": 1e-3, "bandwidth": "median", "test_length": 1},
+        "model": {
+            "ridge": 1e-3,
+            "observation_ridge": 1e-6,
+            "bandwidth": "median",
+            "test_length": 1,
+        },
         "evaluation": {
             "seed": 0,
             "n_starts": 3,

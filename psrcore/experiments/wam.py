@@ -127,8 +127,9 @@ def load_chunk(path):
 def fit_method(method, train, rank, model_params, seed):
     """HSE-PSR (eqs. 13-17) or a regression baseline fitted to ``train`` (list of Trajectory).
 
-    ``model_params`` (ridge, bandwidth, test_length) apply to the HSE-PSR; kernel regression
-    sets its bandwidth by the median trick like the HSE-PSR's default; 1-NN has none.
+    ``model_params`` (ridge, observation_ridge, bandwidth, test_length) apply to the HSE-PSR;
+    kernel regression sets its bandwidth by the median trick like the HSE-PSR's default; 1-NN
+    has none.
     """
     if method == "hsepsr":
         return HSEPSR(rank=rank, random_state=seed, **model_params).fit(train)

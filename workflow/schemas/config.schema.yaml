@@ -250,9 +250,10 @@ properties:
       model:
         type: object
         additionalProperties: false
-        required: [ridge, bandwidth, test_length]
+        required: [ridge, observation_ridge, bandwidth, test_length]
         properties:
           ridge: {type: number, exclusiveMinimum: 0}
+          observation_ridge: {type: number, exclusiveMinimum: 0}
           bandwidth:
             oneOf:
               - {const: median}
