@@ -84,7 +84,7 @@ resources:
   srl_point: {mem_mb: 12000, runtime: 240}
 
 # Paper 001, §V-VI: 30,000 training frames (30 chunks x 1000), 2,000 held out, rank 1000,
-# 1-step tests; 3 seeds x 300 start points (~ the paper's 1000 trials) for intervals.
+# 1-step tests; 3 seeds x 100 start points = 300 trials (paper: 1000) for intervals.
 wam:
   world: {}
   data:
@@ -103,7 +103,7 @@ wam:
     test_length: 1
   evaluation:
     seed: 0
-    n_starts: 300
+    n_starts: 100
     filter_steps: 100
     burn_in: 100
     predict_steps: 100
