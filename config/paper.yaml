@@ -24,7 +24,8 @@ arcube:
     reference_beliefs: 5
 
 # Paper 000: 1312 training windows of length 10 (8 chunks x 165 windows), 342 kernel centres,
-# rank 5, 12 observation symbols, 4 held-out sequences; 5 seeds for intervals.
+# rank 5, 12 observation symbols; 24 held-out sequences (paper: 4, too few: the error then
+# depends on which angles those 4 visit) and 5 seeds for intervals.
 inhand:
   world: {}
   data:
@@ -32,7 +33,7 @@ inhand:
     train_chunks: 8
     episodes_per_chunk: 8
     actions_per_episode: 30
-    test_sequences: 4
+    test_sequences: 24
     test_actions: 30
   features: [rbf, string]
   ranks: [5]

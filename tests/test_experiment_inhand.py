@@ -137,3 +137,24 @@ def test_goal_summary_counts_seeds_reaching_at_least_three_goals():
     assert summary["success_rate"].tolist() == [1.0, 0.5, 0.5, 0.0, 0.5]
     assert (summary["success_rate_ci95_low"] >= 0).all()
     assert (summary["success_rate_ci95_high"] <= 1).all()
+
+
+def test_fig4_draws_the_first_four_held_out_sequences(tmp_path):
+    import matplotlib.image
+    import pandas as pd
+
+    from psrcore.experiments.inhand_figures import plot_filtering_and_goals
+
+    filtering = pd.DataFrame(
+        {
+            "sequence": np.repeat(np.arange(6), 3),
+            "step": np.tile([1, 2, 3], 6),
+            "true_label": 0.0,
+            "embedded_label": 1.0,
+        }
+    )
+    executions = pd.DataFrame({"goal_index": [0, 0, 1], "label": [-30.0, -50.0, 70.0]})
+    path = tmp_path / "fig4.png"
+    plot_filtering_and_goals(filtering, executions, PAPER_GOALS, path)
+    height = matplotlib.image.imread(path).shape[0]
+    assert height == round(2.4 * (4 + 1) * 110)  # 4 sequence panels + the closed loop

@@ -48,10 +48,14 @@ def plot_belief_spaces(spaces_by_kind, path):
     plt.close(fig)
 
 
-def plot_filtering_and_goals(filtering, executions, goals, path):
-    """Fig. 4: filtered label vs ground truth per held-out sequence, and closed-loop runs."""
+def plot_filtering_and_goals(filtering, executions, goals, path, max_sequences=4):
+    """Fig. 4: filtered label vs ground truth per held-out sequence, and closed-loop runs.
+
+    The first ``max_sequences`` held-out sequences are drawn (the paper's 4); the filtering
+    table holds all of them.
+    """
     plt = pyplot()
-    sequences = sorted(filtering["sequence"].unique())
+    sequences = sorted(filtering["sequence"].unique())[:max_sequences]
     fig, axes = plt.subplots(len(sequences) + 1, 1, figsize=(9, 2.4 * (len(sequences) + 1)))
     for ax, sequence in zip(axes[:-1], sequences, strict=True):
         rows = filtering[filtering["sequence"] == sequence]
@@ -73,10 +77,10 @@ def plot_filtering_and_goals(filtering, executions, goals, path):
         steps = time[executions["goal_index"].to_numpy() == goal_index]
         if len(steps):  # the goal's range as a bar over the steps spent on it
             span = [steps[0] - 0.5, steps[-1] + 0.5]
-            low, high = max(goal.low, -100.0), min(goal.high, 100.0)
+            low, high = max(goal.low, -120.0), min(goal.high, 120.0)
             ax.fill_between(span, low, high, color=f"C{goal_index + 1}", alpha=0.3, lw=0)
-            ax.text(steps[0], 95, goal.name, fontsize="small", va="top")
-    ax.set_ylim(-100, 100)
+            ax.text(steps[0], 115, goal.name, fontsize="small", va="top")
+    ax.set_ylim(-120, 120)
     ax.set_xlabel("step")
     ax.set_ylabel("angle (deg)")
     ax.set_title("closed-loop execution of the four goals")
