@@ -79,7 +79,8 @@ def plot_filtering_and_goals(filtering, executions, goals, path, max_sequences=4
             span = [steps[0] - 0.5, steps[-1] + 0.5]
             low, high = max(goal.low, -120.0), min(goal.high, 120.0)
             ax.fill_between(span, low, high, color=f"C{goal_index + 1}", alpha=0.3, lw=0)
-            ax.text(steps[0], 115, goal.name, fontsize="small", va="top")
+            # alternate heights so that the names of short goals do not overlap
+            ax.text(steps[0], 115 - 14 * (goal_index % 2), goal.name, fontsize="small", va="top")
     ax.set_ylim(-120, 120)
     ax.set_xlabel("step")
     ax.set_ylabel("angle (deg)")
