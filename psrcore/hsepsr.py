@@ -58,7 +58,7 @@ previous weights kept: eq. 18 falls back to the stationary state (eq. 17),
 eq. 19 to the extended state (an action unlike any training action carries no
 information), eq. 20 to the action-conditioned state (likewise for an
 observation). Clipped weights are exactly zero, so eq. 20 is solved on the
-support only, in the symmetric form ``D (D Gbar D + mu I)^-1 D kbar`` with
+support only, in the symmetric form ``D (D Gbar D + mu_O I)^-1 D kbar`` with
 ``D = diag(m^a)^(1/2)`` by conjugate gradients: its condition number is at
 most ``1 + 1/mu_O`` because ``trace(D Gbar D) <= 1``.
 """
@@ -519,7 +519,7 @@ class HSEPSR(BaseEstimator):
             gram = self._observation_gram[np.ix_(support, support)]
         root = np.sqrt(weights[support])
         mu = self._observation_mu
-        # (D Gbar D + mu I) y = D kbar, m^ao = D y
+        # (D Gbar D + mu_O I) y = D kbar, m^ao = D y
         solution = _conjugate_gradient(
             lambda v: root * (gram @ (root * v)) + mu * v, root * kbar[support]
         )
