@@ -43,11 +43,14 @@ inhand:
     n_centers: 60
     n_symbols: 12
     n_observation_centers: 12
+    observation_bandwidth: 2.5
     decay: 0.5
     subsequence_length: 3
   space:
     n_neighbors: 10
     uncertainty_threshold: 20.0
+    transition_label_gap: 20.0
+    policy_neighbors: 10
     discount: 0.9
     min_steps: 2
     max_steps: 10

@@ -75,7 +75,9 @@ class InHandParams:
     approach_clearance : float
         Gap between the marker and the table at the start of a push, m.
     overshoot : float
-        Distance the gripper goes on past the first marker-table contact, m.
+        Distance the gripper goes on past the first marker-table contact, m. At 16 mm a push
+        turns the marker by 5-25 deg between -90 and +90 (about twice the turns at 8 mm), so
+        each of the paper's goals is a few pushes from the previous one.
     max_stroke : float
         Travel after which a push without contact turns back, m.
     contact_force_threshold : float
@@ -117,7 +119,7 @@ class InHandParams:
     push_effort_limit: float = 2.0
     push_speed: float = 0.05
     approach_clearance: float = 0.004
-    overshoot: float = 0.008
+    overshoot: float = 0.016
     max_stroke: float = 0.02
     contact_force_threshold: float = 0.05
     dwell_time: float = 0.05

@@ -61,6 +61,11 @@ class TPSR(BaseEstimator):
         trick unless given.
     n_observation_centers : int, default=12
         Observation kernel centres (k-means centres) for ``obs_kernel="rbf"``.
+    observation_bandwidth : None, "median" or float, default=None
+        Width of the observation kernel K of eqs. 14 and 16; None uses ``bandwidth``.
+        With a few centres (12) the median trick over all observations gives nearly
+        uniform weights K(o_t, .)/Z_t, so the observation hardly enters the update;
+        a width near the spacing of the centres lets it select them.
     decay : float, default=0.5
         String-kernel decay lambda.
     subsequence_length : int, default=3
@@ -94,6 +99,7 @@ class TPSR(BaseEstimator):
         obs_kernel="rbf",
         bandwidth="median",
         n_observation_centers=12,
+        observation_bandwidth=None,
         decay=0.5,
         subsequence_length=3,
         energy=0.99,
@@ -107,6 +113,7 @@ class TPSR(BaseEstimator):
         self.obs_kernel = obs_kernel
         self.bandwidth = bandwidth
         self.n_observation_centers = n_observation_centers
+        self.observation_bandwidth = observation_bandwidth
         self.decay = decay
         self.subsequence_length = subsequence_length
         self.energy = energy
@@ -235,9 +242,13 @@ class TPSR(BaseEstimator):
             self.observation_centers_ = self.observation_values_
             return
         vectors = self._observation_vectors(steps)
-        self.observation_bandwidth_ = resolve_bandwidth(self.bandwidth, vectors)
         kmeans = Symbolizer(self.n_observation_centers, random_state=self.random_state)
         self.observation_centers_ = kmeans.fit(vectors).cluster_centers_
+        if self.observation_bandwidth is None:
+            width, name = self.bandwidth, "bandwidth"
+        else:
+            width, name = self.observation_bandwidth, "observation_bandwidth"
+        self.observation_bandwidth_ = resolve_bandwidth(width, vectors, name)
 
     def observation_weights(self, observations):
         """K(o_t, o_i) / Z_t for each observation and kernel centre (eqs. 14, 16)."""

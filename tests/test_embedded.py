@@ -85,6 +85,46 @@ def test_policy_avoids_high_uncertainty_region(threshold, expected):
         assert len(visited) <= 6
 
 
+def _chain_with_misplaced_state():
+    """The chain plus one state embedded at position 0 whose label (100) is of another region.
+
+    Its own transition (JUMP) reaches the goal in one step: a neighbour of position 0 that
+    lends it would let value iteration jump there.
+    """
+    states, labels, actions, successors = _chain()
+    goal_state = 9
+    return (
+        np.vstack([states, [0.0, 0.02]]),
+        np.r_[labels, 100.0],
+        np.r_[actions, JUMP],
+        np.r_[successors, goal_state],
+    )
+
+
+@pytest.mark.parametrize(("gap", "expected"), [(None, JUMP), (10.0, RIGHT)])
+def test_transition_label_gap_keeps_misplaced_neighbours_from_lending_transitions(gap, expected):
+    space = BeliefSpace(n_neighbors=3, uncertainty_threshold=1000.0, transition_label_gap=gap)
+    space.embed(*_chain_with_misplaced_state()).plan(goal=lambda labels: labels == 4)
+    assert space.policy([0.0, 0.0]) == expected
+    if gap is None:  # one step through the misplaced state's transition
+        assert space.values_[0] == pytest.approx(90.0)
+    else:  # the chain needs several steps
+        assert space.values_[0] < 0.9**2 * 100.0
+    assert space.q_values_[-1, JUMP] == pytest.approx(90.0)  # its own transition stays
+
+
+@pytest.mark.parametrize(("policy_neighbors", "expected"), [(1, LEFT), (3, RIGHT)])
+def test_policy_averages_q_over_the_nearest_states_that_know_each_action(
+    policy_neighbors, expected
+):
+    space = BeliefSpace(n_neighbors=2, policy_neighbors=policy_neighbors).embed(*_chain())
+    space.plan(goal=lambda labels: labels >= 4)
+    # the 3 states nearest to (0, 0) are 0, 1 (its twin) and 2 (position 1), here with LEFT unknown
+    space.q_values_[:3] = [[10.0, 0.0], [0.0, 8.0], [-np.inf, 8.0]]
+    # LEFT: (10 + 0) / 2 = 5; RIGHT: (0 + 8 + 8) / 3 = 5.33
+    assert space.policy([0.0, 0.0]) == expected
+
+
 def test_save_and_load_round_trip(tmp_path):
     space = BeliefSpace(n_neighbors=2, discount=0.8).embed(*_chain())
     space.save(tmp_path / "space.npz")
@@ -102,6 +142,8 @@ def test_bad_input():
         BeliefSpace(n_neighbors=2).embed(states, labels[:3], actions, successors)
     with pytest.raises(ValueError, match="n_neighbors=20 must be in"):
         BeliefSpace(n_neighbors=20).embed(states, labels, actions, successors)
+    with pytest.raises(ValueError, match="policy_neighbors=0 must be >= 1"):
+        BeliefSpace(n_neighbors=2, policy_neighbors=0).embed(states, labels, actions, successors)
     with pytest.raises(ValueError, match="discount=1.0"):
         BeliefSpace(n_neighbors=2, discount=1.0).embed(*_chain()).plan(lambda x: x > 3)
     with pytest.raises(RuntimeError, match="call plan"):

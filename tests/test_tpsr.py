@@ -150,3 +150,41 @@ def test_belief_space_from_a_learned_model(pomdp):
     assert space.labels_[0] == train.labels[1]
     space.plan(goal=lambda labels: labels == 2)
     assert space.policy(first) in (0, 1)
+
+
+def test_observation_bandwidth_lets_continuous_observations_select_centres(pomdp, held_out):
+    """With the median trick the few observation centres get near-uniform weights (eq. 16)."""
+    symbol_means = np.array([[0.0, 0.0], [3.0, 0.0], [0.0, 3.0]])
+    rng = np.random.default_rng(5)
+    symbols = pomdp.sample(16000, rng)
+    noisy = Trajectory(
+        symbols.actions, symbol_means[symbols.observations] + rng.normal(0, 0.3, (16000, 2))
+    )
+    test, next_actions, exact = held_out
+    noisy_test = Trajectory(
+        test.actions, symbol_means[test.observations] + rng.normal(0, 0.3, (len(test), 2))
+    )
+    errors = {}
+    for width in (None, 0.5):
+        model = TPSR(
+            rank=3,
+            window=2,
+            n_centers=60,
+            n_observation_centers=3,
+            features="rbf",
+            observation_bandwidth=width,
+        ).fit(noisy)
+        # order the k-means centres like the symbols they sit on
+        order = np.argmin(((model.observation_centers_[:, None] - symbol_means) ** 2).sum(2), 0)
+        states = model.filter(noisy_test)[:-1]
+        predicted = np.array(
+            [
+                model.observation_distribution(b, a)[order]
+                for b, a in zip(states, next_actions, strict=True)
+            ]
+        )
+        errors[width] = 0.5 * np.abs(predicted - exact).sum(axis=1).mean()
+    assert model.observation_bandwidth_ == 0.5
+    assert errors[0.5] < 0.25 * errors[None], errors
+    with pytest.raises(ValueError, match="observation_bandwidth=-1.0 must be 'median'"):
+        TPSR(n_centers=60, features="rbf", observation_bandwidth=-1.0).fit(noisy)

@@ -44,6 +44,15 @@ class BeliefSpace:
         gamma of value iteration.
     min_steps, max_steps : int, default=2, 10
         Filtered sequence lengths recorded when populating.
+    transition_label_gap : float or None, default=None
+        If given, a neighbour lends its transition only if its label is within this
+        distance of the state's own label. None pools every neighbour, as in the paper;
+        a neighbour of very different label is a state of another region that the
+        embedding placed nearby, and its transition would let value iteration jump
+        between the regions.
+    policy_neighbors : int, default=1
+        Embedded states near the filtered state whose Q the greedy policy averages; 1 is
+        the paper's nearest state.
     tolerance : float, default=1e-6
         Value iteration stops when no value changes by more than this.
     max_iterations : int, default=1000
@@ -71,6 +80,8 @@ class BeliefSpace:
         discount=0.9,
         min_steps=2,
         max_steps=10,
+        transition_label_gap=None,
+        policy_neighbors=1,
         tolerance=1e-6,
         max_iterations=1000,
     ):
@@ -81,6 +92,8 @@ class BeliefSpace:
         self.discount = discount
         self.min_steps = min_steps
         self.max_steps = max_steps
+        self.transition_label_gap = transition_label_gap
+        self.policy_neighbors = policy_neighbors
         self.tolerance = tolerance
         self.max_iterations = max_iterations
 
@@ -173,6 +186,12 @@ class BeliefSpace:
             raise TypeError(f"n_neighbors={self.n_neighbors!r} must be an integer")
         if not 1 <= self.n_neighbors <= n_states:
             raise ValueError(f"n_neighbors={self.n_neighbors} must be in [1, n_states={n_states}]")
+        if isinstance(self.policy_neighbors, bool) or not isinstance(
+            self.policy_neighbors, numbers.Integral
+        ):
+            raise TypeError(f"policy_neighbors={self.policy_neighbors!r} must be an integer")
+        if self.policy_neighbors < 1:
+            raise ValueError(f"policy_neighbors={self.policy_neighbors} must be >= 1")
         self.states_, self.labels_ = states, labels
         self.actions_, self.successors_ = actions.astype(int), successors.astype(int)
         self.n_actions_ = int(self.actions_.max()) + 1
@@ -180,7 +199,8 @@ class BeliefSpace:
         self._neighbors = self._index.kneighbors(states, return_distance=False)  # includes self
         label_rows = labels.reshape(n_states, -1).astype(float)
         differences = label_rows[self._neighbors] - label_rows[:, None, :]
-        self.spread_ = np.linalg.norm(differences, axis=2).mean(axis=1)  # r(b)
+        self._label_gaps = np.linalg.norm(differences, axis=2)  # (n, k)
+        self.spread_ = self._label_gaps.mean(axis=1)  # r(b)
         return self
 
     # ------------------------------------------------------------ planning
@@ -201,6 +221,9 @@ class BeliefSpace:
         reward, terminal = self.rewards(goal)
         # pooled transitions: successors of the neighbours that took each action
         neighbour_actions = self.actions_[self._neighbors]  # (n, k)
+        if self.transition_label_gap is not None:
+            lends = self._label_gaps <= self.transition_label_gap
+            neighbour_actions = np.where(lends, neighbour_actions, -1)
         neighbour_next = self.successors_[self._neighbors]  # (n, k)
         masks = neighbour_actions[None] == np.arange(self.n_actions_)[:, None, None]  # (A, n, k)
         counts = masks.sum(axis=2)  # (A, n)
@@ -228,21 +251,25 @@ class BeliefSpace:
         return int(index[0, 0]) if b.ndim == 1 else index[:, 0]
 
     def policy(self, b):
-        """Greedy action from the nearest embedded state that has a known action.
+        """Greedy action of the ``policy_neighbors`` nearest embedded states with a known action.
 
-        States at the end of every sequence around them have no outgoing
-        transition; the policy then acts from the next nearest state that has one.
+        With one (the paper), the action is the argmax of the nearest state's Q; with more,
+        of their Q averaged per action over the states that know it. States at the end
+        of every sequence around them have no outgoing transition and are skipped.
         """
         if not hasattr(self, "q_values_"):
             raise RuntimeError("call plan(goal) before policy(b)")
         b = np.asarray(b, dtype=float).reshape(1, -1)
-        n_candidates = min(len(self.states_), 10 * self.n_neighbors)
+        n_candidates = min(len(self.states_), 10 * max(self.n_neighbors, self.policy_neighbors))
         candidates = self._index.kneighbors(b, n_candidates, return_distance=False)[0]
-        for state in candidates:
-            q = self.q_values_[state]
-            if np.isfinite(q).any():
-                return int(np.argmax(q))
-        raise ValueError(f"no action is known from the {n_candidates} states nearest to b")
+        q = self.q_values_[candidates]
+        known = np.isfinite(q)
+        chosen = candidates[known.any(axis=1)][: self.policy_neighbors]
+        if len(chosen) == 0:
+            raise ValueError(f"no action is known from the {n_candidates} states nearest to b")
+        q, known = self.q_values_[chosen], np.isfinite(self.q_values_[chosen])
+        mean_q = np.where(known, q, 0.0).sum(axis=0) / np.maximum(known.sum(axis=0), 1)
+        return int(np.argmax(np.where(known.any(axis=0), mean_q, -np.inf)))
 
     # ------------------------------------------------------------ files
     def save(self, path):

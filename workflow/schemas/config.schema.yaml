@@ -142,22 +142,32 @@ properties:
       model:
         type: object
         additionalProperties: false
-        required: [window, n_centers, n_symbols, n_observation_centers, decay,
-                   subsequence_length]
+        required: [window, n_centers, n_symbols, n_observation_centers, observation_bandwidth,
+                   decay, subsequence_length]
         properties:
           window: {$ref: "#/$defs/positive_int"}
           n_centers: {$ref: "#/$defs/positive_int"}
           n_symbols: {type: integer, minimum: 2}
           n_observation_centers: {type: integer, minimum: 2}
+          observation_bandwidth:
+            oneOf:
+              - {const: median}
+              - {type: number, exclusiveMinimum: 0}
           decay: {type: number, exclusiveMinimum: 0, maximum: 1}
           subsequence_length: {$ref: "#/$defs/positive_int"}
       space:
         type: object
         additionalProperties: false
-        required: [n_neighbors, uncertainty_threshold, discount, min_steps, max_steps]
+        required: [n_neighbors, uncertainty_threshold, transition_label_gap, policy_neighbors,
+                   discount, min_steps, max_steps]
         properties:
           n_neighbors: {$ref: "#/$defs/positive_int"}
           uncertainty_threshold: {type: number, exclusiveMinimum: 0}
+          transition_label_gap:
+            oneOf:
+              - {type: "null"}
+              - {type: number, exclusiveMinimum: 0}
+          policy_neighbors: {$ref: "#/$defs/positive_int"}
           discount: {type: number, minimum: 0, exclusiveMaximum: 1}
           min_steps: {$ref: "#/$defs/positive_int"}
           max_steps: {$ref: "#/$defs/positive_int"}
