@@ -15,6 +15,10 @@ threshold. Value iteration with discount gamma gives
 ``Q(i, a) = R(i) + gamma mean_{j in succ(N(i), a)} V(j)`` and
 ``V(i) = max_a Q(i, a)``; goal states are terminal (``V = R``). The greedy
 policy acts from the embedded state nearest to the current filtered state.
+
+Two options go beyond the paper (defaults keep its rules): ``transition_label_gap``
+lets only neighbours of similar label lend their transitions, and ``policy_neighbors``
+averages Q over several embedded states near the filtered state.
 """
 
 import logging
