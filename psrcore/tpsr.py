@@ -57,8 +57,8 @@ class TPSR(BaseEstimator):
         Observation kernel K of eqs. 14 and 16; "delta" needs discrete
         observations and uses every distinct observation as a centre.
     bandwidth : "median" or float, default="median"
-        Width of the Gaussian kernels (features and observations), the median
-        trick unless given.
+        Width of the Gaussian kernels (features, and observations unless
+        ``observation_bandwidth`` is given), the median trick unless given.
     n_observation_centers : int, default=12
         Observation kernel centres (k-means centres) for ``obs_kernel="rbf"``.
     observation_bandwidth : None, "median" or float, default=None
@@ -85,6 +85,8 @@ class TPSR(BaseEstimator):
     B_ao_ : ndarray of shape (n_actions_, n_observation_centers, rank_, rank_)
     observation_centers_ : ndarray
         Observation kernel centres, shape (l,) for "delta", (l, n_features) for "rbf".
+    observation_bandwidth_ : float
+        Width of the observation kernel ("rbf" only).
     action_counts_ : ndarray of shape (n_actions_,)
         Training windows with each middle action (|T_a|).
     """

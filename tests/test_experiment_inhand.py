@@ -87,14 +87,20 @@ def test_filtering_labels_track_the_hidden_state(fitted):
 def test_closed_loop_execution(fitted):
     pomdp, model, space = fitted
     goals = (Goal("state 2", low=1.5), Goal("state 0", high=0.5))
-    executions = execute_goals(model, space, POMDPWorld(pomdp, 3), goals, max_steps=40)
+    executions = execute_goals(
+        model, space, POMDPWorld(pomdp, 3), goals, max_steps=40, initial_label=2
+    )
     summary = goal_summary(executions)
     assert list(summary["goal"]) == ["state 2", "state 0"]
+    start_label = 2
     for _, row in summary.iterrows():
         rows = executions[executions.goal_index == row.goal_index]
         assert row.success == rows["reached"].iloc[-1]
         assert row.success == goals[row.goal_index](rows["label"].iloc[-1])
         assert np.isnan(row.steps) or row.steps == len(rows)
+        assert row.held_at_start == goals[row.goal_index](start_label)
+        start_label = rows["label"].iloc[-1]
+    assert summary["held_at_start"].iloc[0] == 1  # the run starts in state 2
     assert summary["success"].sum() >= 1
 
 
@@ -114,8 +120,11 @@ def test_robust_update_restarts_on_a_failed_normaliser_or_an_unseen_action(fitte
 def test_goal_summary_counts_seeds_reaching_at_least_three_goals():
     import pandas as pd
 
-    # seed 0 reaches goals 0-2 (3 of 4), seed 1 only goal 0
-    reached = {0: [1, 1, 1, 0], 1: [1, 0, 0, 0]}
+    # seed 0 reaches goals 0-2 (3 of 4) but goal 1 already held; seed 1 reaches goal 0 only
+    metrics = {
+        "success": {0: [1, 1, 1, 0], 1: [1, 0, 0, 0]},
+        "held_at_start": {0: [0, 1, 0, 0], 1: [0, 0, 0, 0]},
+    }
     rows = [
         {
             "method": "rbf",
@@ -124,17 +133,20 @@ def test_goal_summary_counts_seeds_reaching_at_least_three_goals():
             "seed": seed,
             "goal_index": g,
             "goal": f"g{g}",
-            "metric": "success",
+            "metric": metric,
             "value": v,
         }
-        for seed, values in reached.items()
+        for metric, per_seed in metrics.items()
+        for seed, values in per_seed.items()
         for g, v in enumerate(values)
     ]
     summary = summarise_goals(pd.DataFrame(rows))
-    last = summary.iloc[-1]
-    assert last["goal"] == "at least 3 of 4" and last["goal_index"] == 4
-    assert last["success_rate"] == 0.5 and last["success_rate_seeds"] == 2
-    assert summary["success_rate"].tolist() == [1.0, 0.5, 0.5, 0.0, 0.5]
+    every, new = summary.iloc[-2], summary.iloc[-1]
+    assert every["goal"] == "at least 3 of 4" and every["goal_index"] == 4
+    assert every["success_rate"] == 0.5 and every["success_rate_seeds"] == 2
+    assert new["goal"] == "at least 3 of 4 not held at start" and new["goal_index"] == 5
+    assert new["success_rate"] == 0.0
+    assert summary["success_rate"].tolist() == [1.0, 0.5, 0.5, 0.0, 0.5, 0.0]
     assert (summary["success_rate_ci95_low"] >= 0).all()
     assert (summary["success_rate_ci95_high"] <= 1).all()
 

@@ -141,31 +141,55 @@ def axis_error_deg(angle, other):
     return 90.0 - np.abs((np.asarray(angle) - np.asarray(other)) % 180.0 - 90.0)
 
 
-def execute_goals(model, space, world, goals=PAPER_GOALS, max_steps=30, progress=None):
+def execute_goals(
+    model,
+    space,
+    world,
+    goals=PAPER_GOALS,
+    max_steps=30,
+    progress=None,
+    initial_label=None,
+):
     """Closed loop (§V-C): plan each goal by value iteration and act until it is reached.
 
     The state is filtered through every action and observation, and the next
     action is the greedy one of the nearest embedded state. Returns one row per
-    step (goal, step, action, label, reached) so figures can draw the executions.
-    ``progress``, if given, is called as ``progress(steps, len(goals) * max_steps)``
-    after each action (steps a goal does not need are counted when it is reached).
+    step (goal, step, action, label, reached, restarted, held_at_start) so figures can
+    draw the executions. ``held_at_start`` says whether the goal already held when it
+    was commanded: by the last label of the previous goal, or for the first goal by
+    ``initial_label`` (False if None). ``progress``, if given, is called as
+    ``progress(steps, len(goals) * max_steps)`` after each action (steps a goal does not
+    need are counted when it is reached).
     """
     b, rows = model.initial_state(), []
     total = len(goals) * max_steps
+    label = initial_label
     for goal_index, goal in enumerate(goals):
+        held = label is not None and bool(goal(label))
         space.plan(goal)
         for step in range(1, max_steps + 1):
             action = space.policy(b)
             observation, label = world.step(action)
             b, restarted = robust_update(model, b, action, observation)
             reached = bool(goal(label))
-            rows.append((goal_index, goal.name, step, action, float(label), reached, restarted))
+            rows.append(
+                (goal_index, goal.name, step, action, float(label), reached, restarted, held)
+            )
             if progress is not None:
                 progress(goal_index * max_steps + (max_steps if reached else step), total)
             if reached:
                 break
         _LOG.info("goal %r: reached=%s after %d steps", goal.name, reached, step)
-    columns = ["goal_index", "goal", "step", "action", "label", "reached", "restarted"]
+    columns = [
+        "goal_index",
+        "goal",
+        "step",
+        "action",
+        "label",
+        "reached",
+        "restarted",
+        "held_at_start",
+    ]
     return pd.DataFrame(rows, columns=columns)
 
 
@@ -180,10 +204,10 @@ def filtering_rows(table, point):
 
 
 def goal_rows(summary, point):
-    """Tidy goal metrics: success and steps per goal."""
+    """Tidy goal metrics: success, steps and held_at_start per goal."""
     melted = summary.melt(
         id_vars=["goal_index", "goal"],
-        value_vars=["success", "steps"],
+        value_vars=["success", "steps", "held_at_start"],
         var_name="metric",
         value_name="value",
     )
@@ -212,20 +236,31 @@ def summarise_filtering(tidy):
 def summarise_goals(tidy, min_goals=3):
     """Per goal and sweep point: success rate (Wilson 95% CI) and steps (t CI) over seeds.
 
-    A last row per sweep point, goal ``"at least {min_goals} of {n}"``, is the share of seeds
-    whose closed-loop run reached at least ``min_goals`` of the ``n`` goals.
+    Two last rows per sweep point are shares of seeds whose closed-loop run reached at
+    least ``min_goals`` of the ``n`` goals: ``"at least {min_goals} of {n}"`` counts every
+    reached goal, ``"... not held at start"`` only goals that did not already hold when
+    they were commanded (a failed goal can leave the pen inside the next one).
     """
     keys = ["method", "rank", "n_windows", "goal_index", "goal"]
-    outcomes = tidy[tidy["metric"] == "success"]
     point = ["method", "rank", "n_windows", "seed"]
-    per_seed = outcomes.groupby(point, as_index=False).agg(
-        value=("value", "sum"), n_goals=("goal_index", "nunique")
+    outcomes = tidy[tidy["metric"] == "success"]
+    held = tidy.loc[tidy["metric"] == "held_at_start", [*point, "goal_index", "value"]]
+    merged = outcomes.merge(
+        held.rename(columns={"value": "held"}), on=[*point, "goal_index"], how="left"
     )
-    per_seed["value"] = (per_seed["value"] >= min_goals).astype(int)
-    per_seed["goal_index"] = per_seed["n_goals"]
-    per_seed["goal"] = [f"at least {min_goals} of {n}" for n in per_seed["n_goals"]]
-    outcomes = pd.concat([outcomes, per_seed], ignore_index=True)
-    success = _summarise(outcomes, keys, "success_rate", proportion=True)
+    new_successes = merged.assign(value=merged["value"] * (1 - merged["held"])).drop(columns="held")
+    rows = [outcomes]
+    for offset, (successes, suffix) in enumerate(
+        ((outcomes, ""), (new_successes, " not held at start"))
+    ):
+        per_seed = successes.groupby(point, as_index=False).agg(
+            value=("value", "sum"), n_goals=("goal_index", "nunique")
+        )
+        per_seed["value"] = (per_seed["value"] >= min_goals).astype(int)
+        per_seed["goal_index"] = per_seed["n_goals"] + offset
+        per_seed["goal"] = [f"at least {min_goals} of {n}{suffix}" for n in per_seed["n_goals"]]
+        rows.append(per_seed)
+    success = _summarise(pd.concat(rows, ignore_index=True), keys, "success_rate", proportion=True)
     steps = _summarise(tidy[tidy["metric"] == "steps"].dropna(subset=["value"]), keys, "steps")
     return success.merge(steps, on=keys, how="left")
 
@@ -237,7 +272,7 @@ def _summarise(rows, keys, name, proportion=False):
 
 
 def goal_summary(executions):
-    """Per goal: reached or not and the steps it took (NaN if not reached)."""
+    """Per goal: reached or not, the steps it took (NaN if not reached), held at start."""
     last = executions.groupby(["goal_index", "goal"], sort=True).tail(1)
     return pd.DataFrame(
         {
@@ -245,5 +280,6 @@ def goal_summary(executions):
             "goal": last["goal"].to_numpy(),
             "success": last["reached"].astype(int).to_numpy(),
             "steps": np.where(last["reached"], last["step"], np.nan),
+            "held_at_start": last["held_at_start"].astype(int).to_numpy(),
         }
     )

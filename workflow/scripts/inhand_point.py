@@ -46,6 +46,7 @@ with limit_blas_threads(snakemake.threads):
         PAPER_GOALS,
         snakemake.params.goals_max_steps,
         progress=log_progress("closed-loop steps"),
+        initial_label=world.marker_angle_deg(),
     )
 write_table(steps, snakemake.output.filtering_steps)
 write_table(filtering_rows(steps, point), snakemake.output.filtering)
