@@ -27,12 +27,19 @@ def held_out(pomdp):
     return test, next_actions, pomdp.predictions(test, np.r_[next_actions, 0])[:-1]
 
 
-def _prediction_error(model, held_out):
-    """Mean total-variation distance of P(o | a_{t+1}, h_t) from the exact filter."""
+def _prediction_error(model, held_out, observed=None, order=slice(None)):
+    """Mean total-variation distance of P(o | a_{t+1}, h_t) from the exact filter.
+
+    ``observed`` is the test run as the model sees it (default: the test itself);
+    ``order`` puts the model's observation centres in the order of the POMDP's symbols.
+    """
     test, next_actions, exact = held_out
-    states = model.filter(test)[:-1]
+    states = model.filter(test if observed is None else observed)[:-1]
     predicted = np.array(
-        [model.observation_distribution(b, a) for b, a in zip(states, next_actions, strict=True)]
+        [
+            model.observation_distribution(b, a)[order]
+            for b, a in zip(states, next_actions, strict=True)
+        ]
     )
     return 0.5 * np.abs(predicted - exact).sum(axis=1).mean()
 
@@ -160,7 +167,7 @@ def test_observation_bandwidth_lets_continuous_observations_select_centres(pomdp
     noisy = Trajectory(
         symbols.actions, symbol_means[symbols.observations] + rng.normal(0, 0.3, (16000, 2))
     )
-    test, next_actions, exact = held_out
+    test = held_out[0]
     noisy_test = Trajectory(
         test.actions, symbol_means[test.observations] + rng.normal(0, 0.3, (len(test), 2))
     )
@@ -176,14 +183,7 @@ def test_observation_bandwidth_lets_continuous_observations_select_centres(pomdp
         ).fit(noisy)
         # order the k-means centres like the symbols they sit on
         order = np.argmin(((model.observation_centers_[:, None] - symbol_means) ** 2).sum(2), 0)
-        states = model.filter(noisy_test)[:-1]
-        predicted = np.array(
-            [
-                model.observation_distribution(b, a)[order]
-                for b, a in zip(states, next_actions, strict=True)
-            ]
-        )
-        errors[width] = 0.5 * np.abs(predicted - exact).sum(axis=1).mean()
+        errors[width] = _prediction_error(model, held_out, noisy_test, order)
     assert model.observation_bandwidth_ == 0.5
     assert errors[0.5] < 0.25 * errors[None], errors
     with pytest.raises(ValueError, match="observation_bandwidth=-1.0 must be 'median'"):
