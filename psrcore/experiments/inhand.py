@@ -153,13 +153,13 @@ def execute_goals(
     """Closed loop (§V-C): plan each goal by value iteration and act until it is reached.
 
     The state is filtered through every action and observation, and the next
-    action is the greedy one of the nearest embedded state. Returns one row per
-    step (goal, step, action, label, reached, restarted, held_at_start) so figures can
-    draw the executions. ``held_at_start`` says whether the goal already held when it
-    was commanded: by the last label of the previous goal, or for the first goal by
-    ``initial_label`` (False if None). ``progress``, if given, is called as
-    ``progress(steps, len(goals) * max_steps)`` after each action (steps a goal does not
-    need are counted when it is reached).
+    action is the greedy one of the embedded states near it (``space.policy``).
+    Returns one row per step (goal, step, action, label, reached, restarted,
+    held_at_start) so figures can draw the executions. ``held_at_start`` says whether
+    the goal already held when it was commanded: by the last label of the previous
+    goal, or for the first goal by ``initial_label`` (False if None). ``progress``, if
+    given, is called as ``progress(steps, len(goals) * max_steps)`` after each action
+    (steps a goal does not need are counted when it is reached).
     """
     b, rows = model.initial_state(), []
     total = len(goals) * max_steps

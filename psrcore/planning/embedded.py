@@ -267,11 +267,11 @@ class BeliefSpace:
         n_candidates = min(len(self.states_), 10 * max(self.n_neighbors, self.policy_neighbors))
         candidates = self._index.kneighbors(b, n_candidates, return_distance=False)[0]
         q = self.q_values_[candidates]
-        rows = np.flatnonzero(np.isfinite(q).any(axis=1))[: self.policy_neighbors]
+        known = np.isfinite(q)
+        rows = np.flatnonzero(known.any(axis=1))[: self.policy_neighbors]
         if len(rows) == 0:
             raise ValueError(f"no action is known from the {n_candidates} states nearest to b")
-        q = q[rows]
-        known = np.isfinite(q)
+        q, known = q[rows], known[rows]
         mean_q = np.where(known, q, 0.0).sum(axis=0) / np.maximum(known.sum(axis=0), 1)
         return int(np.argmax(np.where(known.any(axis=0), mean_q, -np.inf)))
 
