@@ -1,4 +1,6 @@
 # psr-workbench: config -> Snakemake DAG -> psrcore -> results/ (ARCHITECTURE.md).
+from pathlib import Path
+
 from snakemake.utils import min_version, validate
 
 min_version("9.20")
@@ -14,21 +16,25 @@ report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
-include: "workflow/rules/review_common.smk"
-include: "workflow/rules/arcube.smk"
-include: "workflow/rules/inhand.smk"
-include: "workflow/rules/srl.smk"
-include: "workflow/rules/wam.smk"
+
+
+# every experiment is a plug-in: workflow/rules/<name>.smk registers its declaration
+INFRASTRUCTURE = ("common", "selection", "bench", "review_common", "review")
+for _rules in sorted(Path(workflow.basedir, "workflow/rules").glob("*.smk")):
+    if _rules.stem not in INFRASTRUCTURE:
+
+        include: _rules
+
+
+include: "workflow/rules/selection.smk"
 include: "workflow/rules/bench.smk"
+include: "workflow/rules/review_common.smk"
 include: "workflow/rules/review.smk"
 
 
 rule all:
     default_target: True
     input:
-        arcube_targets(),
-        inhand_targets(),
-        srl_targets(),
-        wam_targets(),
-        bench_targets(),
+        [target for entry in EXPERIMENTS.values() for target in entry["targets"]],
+        BENCH_TARGETS,
         review_targets(),

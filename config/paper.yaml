@@ -29,10 +29,13 @@ arcube:
 inhand:
   world: {}
   data:
-    seed: 100
+    seed: 100            # training chunk i: seed + i
+    validation_seed: 30100  # validation sequence i: validation_seed + i
+    test_seed: 10100     # test sequence i: test_seed + i; closed loop of seed s: + 10000 + s
     train_chunks: 8
     episodes_per_chunk: 8
     actions_per_episode: 30
+    validation_sequences: 24
     test_sequences: 24
     test_actions: 30
   features: [rbf, string]
@@ -44,9 +47,13 @@ inhand:
     n_centers: 342
     n_symbols: 12
     n_observation_centers: 12
-    observation_bandwidth: 2.5
     decay: 0.5
     subsequence_length: 3
+  # chosen on the validation sequences per (features, rank, n_windows, seed)
+  tune:
+    observation_bandwidth: [1.0, 2.5, 5.0, 10.0, median]
+  # departures from paper 000 whose paper value also runs on test (rule paper_<name>)
+  paper_rules: [observation_bandwidth, transition_label_gap, policy_neighbors]
   space:
     n_neighbors: 10
     uncertainty_threshold: 20.0
@@ -79,8 +86,7 @@ srl:
 resources:
   default: {mem_mb: 4000, runtime: 60}
   arcube_trials: {mem_mb: 4000, runtime: 120}
-  inhand_simulate_train: {mem_mb: 4000, runtime: 240}
-  inhand_simulate_test: {mem_mb: 4000, runtime: 60}
+  inhand_simulate: {mem_mb: 4000, runtime: 240}
   inhand_point: {mem_mb: 8000, runtime: 240}
   bench: {mem_mb: 8000, runtime: 60}
   wam_simulate: {mem_mb: 3000, runtime: 60}
@@ -92,9 +98,12 @@ resources:
 wam:
   world: {}
   data:
-    seed: 300
+    seed: 300            # world seeds of the training, validation and held-out chunks
+    validation_seed: 20300
+    test_seed: 10300
     chunk_frames: 1000
     train_chunks: 30
+    validation_chunks: 1
     test_chunks: 2
   methods: [hsepsr, kernel_regression, nn]
   train_sizes: [30000]
@@ -102,9 +111,12 @@ wam:
   seeds: [0, 1, 2]
   model:
     ridge: 1.0e-3
-    observation_ridge: 1.0e-6
     bandwidth: median
     test_length: 1
+  # chosen on the validation chunks per (train_size, rank, seed) of the HSE-PSR
+  tune:
+    observation_ridge: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6]
+  paper_rules: [observation_ridge]
   evaluation:
     seed: 0
     n_starts: 100

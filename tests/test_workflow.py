@@ -8,6 +8,7 @@ from tiny_workflow import TINY, make_workdir, run_snakemake
 pytestmark = [pytest.mark.workflow, pytest.mark.drake]
 
 WAM_FIGURES = ["fig3a_encoder", "fig4_images", "fig5ab_mse", "fig5cd_images", "fig6_one_step"]
+INHAND_VARIANTS = {"selected", "paper_observation_bandwidth", "paper_policy_neighbors"}
 SUMMARY_COLUMNS = [
     "n_objects",
     "planner",
@@ -52,7 +53,7 @@ def test_all_targets_built(tiny_run):
     filtering = pd.read_csv(results / "tables" / "inhand_filtering.csv")
     assert set(filtering["method"]) == {"rbf", "string"}
     overall = filtering[filtering["step"].isna() & (filtering["metric"] == "mean_abs_error_deg")]
-    assert len(overall) == 2 and (overall["value"] >= 0).all()
+    assert len(overall) == 2 * len(INHAND_VARIANTS) and (overall["value"] >= 0).all()
     goals = pd.read_csv(results / "tables" / "inhand_goals.csv")
     assert set(goals["goal_index"]) == {0, 1, 2, 3}
     assert set(goals.query("metric == 'success'")["value"]) <= {0, 1}
@@ -64,6 +65,44 @@ def test_all_targets_built(tiny_run):
     bench = yaml.safe_load((results / "bench" / "arcube_planner.json").read_text())
     assert bench["max_abs_gain_difference_bits"] < 1e-9
     assert not list(results.rglob("*.tmp*"))
+
+
+@pytest.mark.parametrize(
+    ("experiment", "tuned", "methods", "table"),
+    [
+        ("inhand", "observation_bandwidth", {"rbf", "string"}, "inhand_filtering.csv"),
+        ("wam", "observation_ridge", {"hsepsr"}, "wam_errors.csv"),
+    ],
+)
+def test_selection_runs_chosen_values_beside_the_paper_rule(
+    tiny_run, experiment, tuned, methods, table
+):
+    tables = tiny_run / "results" / "tables"
+    selection = pd.read_csv(tables / f"{experiment}_selection.csv", dtype={tuned: str})
+    assert set(selection["method"]) == methods
+    keys = [c for c in selection.columns if c not in (tuned, "metric", "score", "chosen")]
+    assert (selection.groupby(keys)["chosen"].sum() == 1).all()
+    best = selection.loc[selection.groupby(keys)["score"].idxmin()]
+    assert best["chosen"].all()  # the lowest validation error is the choice
+    rows = pd.read_csv(tables / table, dtype={tuned: str})
+    rows = rows[rows["method"].str.startswith(tuple(methods))]
+    chosen = set(selection.loc[selection["chosen"], tuned])
+    assert set(rows.loc[rows["variant"] == "selected", tuned]) <= chosen
+    assert set(rows.loc[rows["variant"] == f"paper_{tuned}", tuned]) == {"paper"}
+
+
+def test_test_split_never_reaches_selection(tiny_run, tmp_path):
+    config = yaml.safe_load(yaml.safe_dump(TINY))
+    config["inhand"]["data"]["test_seed"] += 500
+    config["wam"]["data"]["test_seed"] += 500
+    workdir = make_workdir(tmp_path / "other_test", config)
+    targets = [f"results/tables/{name}_selection.csv" for name in ("inhand", "wam")]
+    result = run_snakemake(workdir, "--cores", "2", *targets)
+    assert result.returncode == 0, result.stderr[-3000:]
+    for target in targets:
+        pd.testing.assert_frame_equal(pd.read_csv(workdir / target), pd.read_csv(tiny_run / target))
+    data = [workdir / "results" / name / "data" for name in ("inhand", "wam")]
+    assert not [path for folder in data for path in folder.glob("test*")]  # never simulated
 
 
 def test_one_core_gives_identical_tables(tiny_run, tmp_path):
@@ -98,6 +137,12 @@ def _with(path, value):
         (_with(["arcube", "fig7", "n_objects"], 50), "arcube.fig7.n_objects=50"),
         (_with(["inhand", "n_windows"], [500]), "inhand.n_windows=500"),
         (_with(["inhand", "features"], ["fourier"]), "'fourier' is not one of"),
+        (_with(["inhand", "tune", "width"], [1.0]), "inhand.tune.width is not tunable"),
+        (_with(["wam", "tune", "observation_ridge"], [0]), "candidate 0 must be a number > 0"),
+        (_with(["inhand", "paper_rules"], ["decay"]), "inhand.paper_rules: 'decay' must be"),
+        (_with(["inhand", "data", "validation_sequences"], 0), "validation split is empty"),
+        (_with(["inhand", "data", "validation_seed"], 5), "inhand validation seeds [5, 6)"),
+        (_with(["wam", "data", "test_seed"], 7), "wam test seeds [7, 8) overlap"),
         (_with(["srl", "eval_fraction"], 1.5), "['srl']['eval_fraction']"),
         (_with(["wam", "train_sizes"], [500]), "wam.train_sizes=500"),
     ],

@@ -27,9 +27,12 @@ TINY = {
         "world": {},
         "data": {
             "seed": 5,
+            "validation_seed": 1005,
+            "test_seed": 2005,
             "train_chunks": 1,
             "episodes_per_chunk": 2,
             "actions_per_episode": 20,
+            "validation_sequences": 1,
             "test_sequences": 1,
             "test_actions": 6,
         },
@@ -42,10 +45,11 @@ TINY = {
             "n_centers": 12,
             "n_symbols": 4,
             "n_observation_centers": 4,
-            "observation_bandwidth": 2.5,
             "decay": 0.5,
             "subsequence_length": 2,
         },
+        "tune": {"observation_bandwidth": [2.5, "median"]},
+        "paper_rules": ["observation_bandwidth", "policy_neighbors"],
         "space": {
             "n_neighbors": 4,
             "uncertainty_threshold": 20.0,
@@ -70,17 +74,26 @@ TINY = {
     },
     "wam": {
         "world": {"image_width": 16, "image_height": 12},
-        "data": {"seed": 7, "chunk_frames": 60, "train_chunks": 2, "test_chunks": 1},
+        "data": {
+            "seed": 7,
+            "validation_seed": 1007,
+            "test_seed": 2007,
+            "chunk_frames": 60,
+            "train_chunks": 2,
+            "validation_chunks": 1,
+            "test_chunks": 1,
+        },
         "methods": ["hsepsr", "kernel_regression", "nn"],
         "train_sizes": [100],
         "ranks": [20],
         "seeds": [0],
         "model": {
             "ridge": 1e-3,
-            "observation_ridge": 1e-6,
             "bandwidth": "median",
             "test_length": 1,
         },
+        "tune": {"observation_ridge": [1e-3, 1e-6]},
+        "paper_rules": ["observation_ridge"],
         "evaluation": {
             "seed": 0,
             "n_starts": 3,
@@ -123,9 +136,13 @@ def make_workdir(root, config):
     return root
 
 
-def run_snakemake(workdir, *args, timeout=1800):
-    """``python -m snakemake *args`` in ``workdir`` with this interpreter's bin on PATH."""
-    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
+def run_snakemake(workdir, *args, timeout=1800, env=None):
+    """``python -m snakemake *args`` in ``workdir`` with this interpreter's bin on PATH.
+
+    ``env`` adds variables (e.g. ``PYTHONPATH`` for a plug-in's module) to the environment.
+    """
+    path = f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"
+    env = {**os.environ, "PATH": path, **(env or {})}
     return subprocess.run(
         [sys.executable, "-m", "snakemake", *args],
         cwd=workdir,

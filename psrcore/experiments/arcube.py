@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 
 from psrcore.domains.arcube import ARCubeWorld
+from psrcore.experiments.declaration import Experiment, Metric
 from psrcore.planning.belief import MIPlanner, run_trials
 from psrcore.utils.plotting import pyplot
 from psrcore.utils.random import make_rng
@@ -21,6 +22,20 @@ from psrcore.utils.tables import prepend_columns
 
 EXPERIMENT = "arcube"
 _LOG = logging.getLogger(__name__)
+DECLARATION = Experiment(
+    name=EXPERIMENT,
+    category="ARcube (paper 003)",
+    method_axis="planner",
+    methods=("greedy_mi", "lookahead_mi", "random"),
+    point_rule="arcube_trials",
+    metrics=(
+        Metric("recognition_rate", "trials.csv", lower_is_better=False, metric="recognised"),
+        Metric("mean_actions", "trials.csv", metric="n_actions"),
+        Metric("mean_final_entropy_bits", "trials.csv", metric="final_entropy_bits"),
+        Metric("planning_time_per_trial_s", "trials.csv", metric="planning_time_s"),
+    ),
+    subcategories=("Sweep points", "Summary", "Fig. 5", "Fig. 7", "Fig. 8"),
+)
 TRIAL_METRICS = (
     "true_object",
     "recognised_object",

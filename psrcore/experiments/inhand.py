@@ -13,6 +13,15 @@ import numpy as np
 import pandas as pd
 
 from psrcore.data import Trajectory
+from psrcore.experiments.declaration import (
+    SELECTED_VARIANT,
+    Experiment,
+    Metric,
+    PaperRule,
+    Tunable,
+    is_positive_or_median,
+    paper_or,
+)
 from psrcore.planning.embedded import BeliefSpace
 from psrcore.tpsr import TPSR
 from psrcore.utils.stats import group_intervals
@@ -20,6 +29,45 @@ from psrcore.utils.tables import prepend_columns
 
 EXPERIMENT = "inhand"
 _LOG = logging.getLogger(__name__)
+_OVERALL = "step.isna()"
+
+DECLARATION = Experiment(
+    name=EXPERIMENT,
+    category="In-hand TPSR (paper 000)",
+    method_axis="features",
+    methods=("rbf", "string"),
+    point_rule="inhand_point",
+    metrics=(
+        Metric("mean_abs_error_deg", "filtering.csv", where=_OVERALL),
+        Metric("mean_axis_error_deg", "filtering.csv", where=_OVERALL),
+        Metric("filter_restarts", "filtering.csv", metric="restarts", where=_OVERALL),
+        Metric("goal_success_rate", "goals.csv", lower_is_better=False, metric="success"),
+    ),
+    selection_metric="mean_abs_error_deg",
+    # eqs. 14/16's kernel width: the paper uses the features' width (the median trick)
+    tunables=(
+        Tunable(
+            "observation_bandwidth",
+            "model",
+            "'median' or a number > 0 (mm^2)",
+            is_positive_or_median,
+        ),
+    ),
+    paper_rules=(
+        PaperRule("observation_bandwidth", "model", None),
+        PaperRule("transition_label_gap", "space", None),  # §IV-C: every neighbour lends
+        PaperRule("policy_neighbors", "space", 1),  # §V-C: the nearest embedded state
+    ),
+    subcategories=(
+        "Sweep points",
+        "Selection",
+        "Filtering and goals",
+        "Fig. 2(c)",
+        "Fig. 3",
+        "Fig. 4",
+        "Fig. 5",
+    ),
+)
 
 
 @dataclass(frozen=True)
@@ -220,9 +268,13 @@ def _with_point(table, point):
     return prepend_columns(table, columns)
 
 
+def _summary_keys(tidy):
+    return [key for key in ("method", "variant", "rank", "n_windows") if key in tidy]
+
+
 def summarise_filtering(tidy):
-    """Overall filtering error per (features, rank, n_windows): mean and 95% CI over seeds."""
-    keys = ["method", "rank", "n_windows"]
+    """Overall filtering error per (features, variant, rank, n_windows): mean and 95% CI over seeds."""
+    keys = _summary_keys(tidy)
     overall = tidy[tidy["step"].isna()]
     error = _summarise(
         overall[overall["metric"] == "mean_abs_error_deg"], keys, "mean_abs_error_deg"
@@ -241,8 +293,8 @@ def summarise_goals(tidy, min_goals=3):
     reached goal, ``"... not held at start"`` only goals that did not already hold when
     they were commanded (a failed goal can leave the pen inside the next one).
     """
-    keys = ["method", "rank", "n_windows", "goal_index", "goal"]
-    point = ["method", "rank", "n_windows", "seed"]
+    keys = [*_summary_keys(tidy), "goal_index", "goal"]
+    point = [*_summary_keys(tidy), "seed"]
     outcomes = tidy[tidy["metric"] == "success"]
     held = tidy.loc[tidy["metric"] == "held_at_start", [*point, "goal_index", "value"]]
     merged = outcomes.merge(
@@ -283,3 +335,69 @@ def goal_summary(executions):
             "held_at_start": last["held_at_start"].astype(int).to_numpy(),
         }
     )
+
+
+def point_settings(point, model, space, chosen=None):
+    """TPSR and B-space parameters of a sweep point.
+
+    The config's ``model`` and ``space`` groups, the point's features, rank and seed, the
+    tuned values (``chosen``, name -> value; for a validation candidate the point's own tuned
+    columns) and, for a ``variant`` of the form ``paper_<name>``, that departure reverted to the
+    paper's value (:data:`DECLARATION`). Returns ``(model_params, space_params)``.
+    """
+    model_params = {
+        **model,
+        "features": point["features"],
+        "rank": point["rank"],
+        "random_state": point["seed"],
+    }
+    parts = {"model": model_params, "space": dict(space)}
+    if chosen is None:
+        chosen = {t.name: point[t.name] for t in DECLARATION.tunables if t.name in point}
+    for name, value in chosen.items():
+        parts[DECLARATION.tunable(name).part][name] = value
+    paper = DECLARATION.paper_rule(point.get("variant", SELECTED_VARIANT))
+    if paper is not None:
+        parts[paper.part][paper.name] = paper.paper_value
+    return model_params, parts["space"]
+
+
+def run_validation(trace, validation, point, model, space):
+    """Validation score of one candidate: fit on the training prefix, filter ``validation``.
+
+    Returns the tidy filtering rows (:func:`filtering_rows`) of the candidate; the
+    ``selection_metric`` of :data:`DECLARATION` is read from them.
+    """
+    model_params, space_params = point_settings(point, model, space)
+    train = training_prefix(trace, point["n_windows"], model_params["window"])
+    fitted, embedded = fit_model_and_space(train, model_params, space_params)
+    return filtering_rows(filtering_table(fitted, embedded, validation), point)
+
+
+def run_point(trace, tests, world, point, model, space, chosen, max_steps, progress=None):
+    """One test sweep point (§V-B filtering, §V-C closed loop) with the chosen values.
+
+    Returns a dict of tidy tables (``filtering``, ``filtering_steps``, ``goals``,
+    ``executions``) and the populated ``space``. The tables carry the tuned values used
+    (after the point's variant) as columns.
+    """
+    model_params, space_params = point_settings(point, model, space, chosen)
+    used = {
+        t.name: paper_or(model_params.get(t.name, space_params.get(t.name)))
+        for t in DECLARATION.tunables
+    }
+    labelled = {**point, **used}
+    train = training_prefix(trace, point["n_windows"], model_params["window"])
+    fitted, embedded = fit_model_and_space(train, model_params, space_params)
+    steps = filtering_table(fitted, embedded, tests)
+    initial_label = world.marker_angle_deg()
+    executions = execute_goals(
+        fitted, embedded, world, PAPER_GOALS, max_steps, progress, initial_label
+    )
+    return {
+        "filtering": filtering_rows(steps, labelled),
+        "filtering_steps": steps,
+        "goals": goal_rows(goal_summary(executions), labelled),
+        "executions": executions,
+        "space": embedded,
+    }

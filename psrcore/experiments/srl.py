@@ -23,6 +23,7 @@ from sklearn.ensemble import RandomForestRegressor
 from sklearn.preprocessing import StandardScaler
 
 from psrcore.data import as_trajectory_list
+from psrcore.experiments.declaration import Experiment, Metric
 from psrcore.metrics import gtc, knn_mse, nieqa
 from psrcore.srl import AutoEncoder, RoboticPriors
 from psrcore.utils.plotting import pyplot
@@ -31,6 +32,28 @@ from psrcore.utils.stats import group_intervals
 METHODS = ("ground_truth", "supervised", "psr", "pca", "autoencoder", "robotic_priors")
 METRICS = ("knn_mse", "nieqa_local", "nieqa_global", "gtc")
 _ACTION_CLUSTERS = 16
+DATA = ("inhand", "wam")
+DECLARATION = Experiment(
+    name="srl",
+    category="State representations (paper 002)",
+    method_axis="data",
+    methods=DATA,
+    point_rule="srl_point",
+    # one run index column per scored representation and metric of paper 002
+    metrics=tuple(
+        Metric(
+            f"{method}_{metric}",
+            "scores.csv",
+            lower_is_better=metric != "gtc",
+            metric=metric,
+            where=f"method == '{method}'",
+        )
+        for method in METHODS
+        if method != "ground_truth"
+        for metric in METRICS
+    ),
+    subcategories=("Scores", "Projections"),
+)
 
 
 @dataclass(frozen=True)

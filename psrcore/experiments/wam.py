@@ -27,6 +27,15 @@ import pandas as pd
 
 from psrcore.baselines import KernelRegression, NearestNeighbor
 from psrcore.data import Trajectory
+from psrcore.experiments.declaration import (
+    SELECTED_VARIANT,
+    Experiment,
+    Metric,
+    PaperRule,
+    Tunable,
+    is_positive_number,
+    paper_or,
+)
 from psrcore.hsepsr import HSEPSR
 from psrcore.utils import make_rng
 from psrcore.utils.io import load_npz
@@ -60,6 +69,28 @@ METHODS = {
 PHASES = ("filtering", "prediction")
 MM2_PER_M2 = 1e6
 _LOG = logging.getLogger(__name__)
+_EXPECTED = "method != 'hsepsr_map'"  # HSE-PSR in expected mode (eq. 21); MAP in the summary
+
+DECLARATION = Experiment(
+    name=EXPERIMENT,
+    category="Arm + depth camera HSE-PSR (paper 001)",
+    method_axis="method",
+    methods=tuple(METHODS),
+    point_rule="wam_point",
+    metrics=(
+        Metric("filtering_mse_mm2", "metrics.csv", where=_EXPECTED),
+        Metric("filtering_late_mse_mm2", "metrics.csv", where=_EXPECTED),
+        Metric("prediction_mse_mm2", "metrics.csv", where=_EXPECTED),
+        Metric("prediction_final_mse_mm2", "metrics.csv", where=_EXPECTED),
+    ),
+    selection_metric="filtering_mse_mm2",
+    # the kernel Bayes rule's own lambda (eq. 20); the paper uses one lambda for eqs. 18-20
+    tunables=(
+        Tunable("observation_ridge", "model", "a number > 0", is_positive_number, ("hsepsr",)),
+    ),
+    paper_rules=(PaperRule("observation_ridge", "model", None, ("hsepsr",)),),
+    subcategories=("Tables", "Selection", "Fig. 3A", "Fig. 4", "Fig. 5", "Fig. 6"),
+)
 
 
 def training_prefix(trajectories, n_frames):
@@ -296,12 +327,16 @@ def per_start_metrics(steps):
 
 def summarise_metrics(metrics):
     """Mean and 95% CI over start points and seeds of every per-start metric."""
-    return group_intervals(metrics, ["method", "train_size", "rank", "metric"])
+    return group_intervals(metrics, [*_summary_keys(metrics), "metric"])
 
 
 def summarise_steps(steps):
     """Per step (Figs. 5A, 5B): mean and 95% CI over start points and seeds."""
-    return group_intervals(steps, ["method", "train_size", "rank", "phase", "step"])
+    return group_intervals(steps, [*_summary_keys(steps), "phase", "step"])
+
+
+def _summary_keys(table):
+    return [key for key in ("method", "variant", "train_size", "rank") if key in table]
 
 
 def figure_images(model, tests, start, image_steps, fig4_steps, burn_in, predict_steps):
@@ -338,3 +373,90 @@ def figure_images(model, tests, start, image_steps, fig4_steps, burn_in, predict
         fig5d_actual=piece.observations[burn_in + cols],
     )
     return {k: v.astype(np.float32) if v.dtype.kind == "f" else v for k, v in images.items()}
+
+
+def point_model_params(point, model, chosen=None):
+    """HSE-PSR parameters of a sweep point: config ``model``, tuned values, the point's variant.
+
+    ``chosen`` (name -> value) defaults to the point's own tuned columns (a validation
+    candidate); a variant ``paper_<name>`` reverts that departure to the paper's value.
+    """
+    params = dict(model)
+    if chosen is None:
+        chosen = {t.name: point[t.name] for t in DECLARATION.tunables if t.name in point}
+    params.update(chosen)
+    paper = DECLARATION.paper_rule(point.get("variant", SELECTED_VARIANT))
+    if paper is not None:
+        params[paper.name] = paper.paper_value
+    return params
+
+
+def _pieces(tests, starts, length):
+    return [
+        Trajectory(tests[c].actions[o : o + length], tests[c].observations[o : o + length])
+        for c, o in starts
+    ]
+
+
+def run_validation(train_chunks, validation, point, model, evaluation):
+    """Validation score of one HSE-PSR candidate: mean one-step filtering MSE (mm^2).
+
+    Fitted on the first ``train_size`` training frames, filtered from the stationary state
+    over ``filter_steps`` steps of each seeded start point of the validation chunks,
+    predicting in expected mode (eq. 21). Returns one tidy row (``filtering_mse_mm2``).
+    """
+    train = training_prefix(train_chunks, point["train_size"])
+    fitted = fit_method(
+        point["method"], train, point["rank"], point_model_params(point, model), point["seed"]
+    )
+    steps = evaluation["filter_steps"]
+    starts = start_points([len(t) for t in validation], evaluation["n_starts"], steps,
+                          evaluation["seed"])  # fmt: skip
+    errors = [
+        _squared_error(fitted.filter_predict(piece, mode="expected")[0], piece.observations)
+        for piece in _pieces(validation, starts, steps)
+    ]
+    table = pd.DataFrame({"metric": ["filtering_mse_mm2"], "value": [np.mean(errors)]})
+    return prepend_columns(table, {"experiment": EXPERIMENT, **point})
+
+
+def run_point(train_chunks, tests, point, model, evaluation, chosen):
+    """One test sweep point: fit with the chosen values, then :func:`evaluate`.
+
+    Returns ``(steps, metrics)``: the tidy per-step errors (:func:`error_table`) and the
+    per-start summaries (:func:`per_start_metrics`), with the tuned values used as columns.
+    """
+    params = point_model_params(point, model, chosen)
+    train = training_prefix(train_chunks, point["train_size"])
+    fitted = fit_method(point["method"], train, point["rank"], params, point["seed"])
+    _LOG.info("fitted %s on %d frames", point["method"], point["train_size"])
+    steps = {k: evaluation[k] for k in ("filter_steps", "burn_in", "predict_steps")}
+    starts = start_points(
+        [len(t) for t in tests], evaluation["n_starts"], window_length(**steps), evaluation["seed"]
+    )
+    used = {
+        t.name: paper_or(params.get(t.name))
+        for t in DECLARATION.tunables
+        if not t.methods or point["method"] in t.methods
+    }
+    errors = evaluate(point["method"], fitted, tests, starts, **steps)
+    table = error_table(errors, starts, {**point, **used})
+    return table, per_start_metrics(table)
+
+
+def run_figure_images(train_chunks, tests, point, model, evaluation, chosen, image_steps,
+                      fig4_steps):  # fmt: skip
+    """:func:`figure_images` of the figure point's HSE-PSR, fitted with the chosen values.
+
+    The first start point of the held-out evaluation (:func:`start_points`) is Fig. 5's.
+    """
+    params = point_model_params(point, model, chosen)
+    train = training_prefix(train_chunks, point["train_size"])
+    fitted = fit_method(point["method"], train, point["rank"], params, point["seed"])
+    steps = {k: evaluation[k] for k in ("filter_steps", "burn_in", "predict_steps")}
+    starts = start_points(
+        [len(t) for t in tests], evaluation["n_starts"], window_length(**steps), evaluation["seed"]
+    )
+    return figure_images(
+        fitted, tests, starts[0], image_steps, fig4_steps, steps["burn_in"], steps["predict_steps"]
+    )

@@ -1,9 +1,50 @@
 # Paper 003: mutual-information belief-space planning on ARcubes.
+from psrcore.experiments.arcube import DECLARATION as ARCUBE_DECLARATION
+
+ARCUBE = config["arcube"]
+require_member(
+    "arcube.fig7.n_objects",
+    ARCUBE["fig7"]["n_objects"],
+    "arcube.n_objects",
+    ARCUBE["n_objects"],
+)
+ARCUBE_SPACE = product_space(
+    ARCUBE, {"n_objects": "n_objects", "planner": "planners", "seed": "seeds"}
+)
+ARCUBE_PLANNER_PARAMS = {
+    key: ARCUBE[key]
+    for key in ("detection_noise", "entropy_threshold", "max_actions", "lookahead_depth")
+}
+ARCUBE_CATEGORY = ARCUBE_DECLARATION.category
+register_experiment(
+    ARCUBE_DECLARATION,
+    ARCUBE_SPACE,
+    [
+        "results/tables/arcube_summary.csv",
+        "results/tables/arcube_fig5_posterior.csv",
+        "results/tables/arcube_fig8.csv",
+        "results/figures/arcube_fig7_entropy.png",
+        "results/figures/arcube_fig8_scaling.png",
+    ],
+)
+
+
+wildcard_constraints:
+    n_objects=r"\d+",
+    planner="|".join(ARCUBE["planners"]),
+
+
+def get_fig7_steps(wildcards):
+    """Step tables of the Fig. 7 size, every planner, the first seed."""
+    space = select_space(
+        ARCUBE_SPACE, n_objects=ARCUBE["fig7"]["n_objects"], seed=ARCUBE["seeds"][0]
+    )
+    return point_files("arcube", "steps.csv", space)
 
 
 rule arcube:
     input:
-        arcube_targets(),
+        EXPERIMENTS["arcube"]["targets"],
 
 
 rule arcube_trials:
@@ -11,7 +52,7 @@ rule arcube_trials:
         trials=report(
             f"results/arcube/{ARCUBE_SPACE.wildcard_pattern}/trials.csv",
             caption="../report/arcube_trials.rst",
-            category=CATEGORY["arcube"],
+            category=ARCUBE_CATEGORY,
             subcategory="Sweep points",
             labels=point_labels(ARCUBE_SPACE),
         ),
@@ -36,12 +77,12 @@ rule arcube_trials:
 
 rule arcube_summary:
     input:
-        trials=arcube_point_files("trials.csv"),
+        trials=point_files("arcube", "trials.csv", ARCUBE_SPACE),
     output:
         summary=report(
             "results/tables/arcube_summary.csv",
             caption="../report/arcube_summary.rst",
-            category=CATEGORY["arcube"],
+            category=ARCUBE_CATEGORY,
             subcategory="Summary",
             labels=sweep_labels(ARCUBE_SPACE),
         ),
@@ -61,7 +102,7 @@ rule arcube_fig5:
         table=report(
             "results/tables/arcube_fig5_posterior.csv",
             caption="../report/arcube_fig5.rst",
-            category=CATEGORY["arcube"],
+            category=ARCUBE_CATEGORY,
             subcategory="Fig. 5",
             labels={
                 "n_objects": str(ARCUBE["fig5"]["n_objects"]),
@@ -89,7 +130,7 @@ rule arcube_fig7:
         figure=report(
             "results/figures/arcube_fig7_entropy.png",
             caption="../report/arcube_fig7.rst",
-            category=CATEGORY["arcube"],
+            category=ARCUBE_CATEGORY,
             subcategory="Fig. 7",
             labels=sweep_labels(
                 ARCUBE_SPACE,
@@ -115,7 +156,7 @@ rule arcube_fig8:
         table=report(
             "results/tables/arcube_fig8.csv",
             caption="../report/arcube_fig8.rst",
-            category=CATEGORY["arcube"],
+            category=ARCUBE_CATEGORY,
             subcategory="Fig. 8",
             labels=sweep_labels(ARCUBE_SPACE),
         ),
@@ -123,7 +164,7 @@ rule arcube_fig8:
         figure=report(
             "results/figures/arcube_fig8_scaling.png",
             caption="../report/arcube_fig8.rst",
-            category=CATEGORY["arcube"],
+            category=ARCUBE_CATEGORY,
             subcategory="Fig. 8",
             labels=sweep_labels(ARCUBE_SPACE),
         ),

@@ -1,9 +1,16 @@
 # Performance benchmarks (benchmarks/), each beside a plain reference in the same run.
+BENCH_TARGETS = [
+    "results/bench/arcube_planner.json",
+    "results/bench/tpsr.json",
+    "results/bench/inhand.json",
+    "results/bench/hsepsr.json",
+    "results/bench/wam.json",
+]
 
 
 rule bench:
     input:
-        bench_targets(),
+        BENCH_TARGETS,
 
 
 rule bench_arcube:

@@ -1,77 +1,180 @@
 # Paper 000: TPSR in-hand manipulation in the Drake world (envs_drake/inhand.py).
+# Splits: training chunks, validation and test sequences (disjoint seeds); the tuned values
+# are chosen on validation (rule inhand_validate, then select) and only they run on test.
+from psrcore.experiments.inhand import DECLARATION as INHAND_DECLARATION
+
+INHAND = config["inhand"]
+INHAND_DATA = INHAND["data"]
+INHAND_CATEGORY = INHAND_DECLARATION.category
+INHAND_DECLARATION.check_config(INHAND)
+INHAND_SPLITS = {
+    "train": (INHAND_DATA["seed"], INHAND_DATA["train_chunks"]),
+    "validation": (INHAND_DATA["validation_seed"], INHAND_DATA["validation_sequences"]),
+    "test": (INHAND_DATA["test_seed"], INHAND_DATA["test_sequences"]),
+    "closed loop": (INHAND_DATA["test_seed"] + 10000, max(INHAND["seeds"]) + 1),
+}
+check_splits("inhand", INHAND_SPLITS)
+_inhand_windows = (
+    INHAND_DATA["train_chunks"]
+    * INHAND_DATA["episodes_per_chunk"]
+    * max(INHAND_DATA["actions_per_episode"] - 2 * INHAND["model"]["window"] + 1, 0)
+)
+for _n in INHAND["n_windows"]:
+    if not INHAND["model"]["n_centers"] <= _n <= _inhand_windows:
+        raise ValueError(
+            f"config key inhand.n_windows={_n} must be in [inhand.model.n_centers="
+            f"{INHAND['model']['n_centers']}, {_inhand_windows}] (the windows that "
+            "inhand.data.train_chunks x episodes_per_chunk x actions_per_episode give)"
+        )
+for _key, _plural in (("rank", "ranks"), ("n_windows", "n_windows"), ("seed", "seeds")):
+    require_member(
+        f"inhand.figures.{_key}",
+        INHAND["figures"][_key],
+        f"inhand.{_plural}",
+        INHAND[_plural],
+    )
+_inhand_points = product_space(
+    INHAND,
+    {"features": "features", "rank": "ranks", "n_windows": "n_windows", "seed": "seeds"},
+)
+INHAND_SPACE = with_variants(INHAND_DECLARATION, _inhand_points, INHAND)
+INHAND_VALIDATION_SPACE = with_candidates(INHAND_DECLARATION, _inhand_points, INHAND)
+INHAND_POINT = INHAND_SPACE.wildcard_pattern
+
+
+def inhand_data(split):
+    count = INHAND_SPLITS[split][1]
+    return [f"results/inhand/data/{split}~{index}.npz" for index in range(count)]
+
+
+def get_inhand_simulation(wildcards):
+    """World seed, episodes and pushes of one file of a split."""
+    train = wildcards.split == "train"
+    return {
+        "seed": INHAND_SPLITS[wildcards.split][0] + int(wildcards.index),
+        "n_episodes": INHAND_DATA["episodes_per_chunk"] if train else 1,
+        "n_actions": INHAND_DATA["actions_per_episode" if train else "test_actions"],
+    }
+
+
+def inhand_figure_files(name):
+    """``name`` of the figure point (config inhand.figures, rule selected), per feature."""
+    point = INHAND["figures"]
+    space = select_space(
+        INHAND_SPACE,
+        rank=point["rank"],
+        n_windows=point["n_windows"],
+        seed=point["seed"],
+        variant=SELECTED_VARIANT,
+    )
+    return point_files("inhand", name, space)
+
+
+def inhand_figure_labels():
+    figures = INHAND["figures"]
+    return sweep_labels(
+        INHAND_SPACE,
+        rank=figures["rank"],
+        n_windows=figures["n_windows"],
+        seed=figures["seed"],
+        variant=SELECTED_VARIANT,
+    )
+
+
+INHAND_TRAIN = inhand_data("train")
+register_experiment(
+    INHAND_DECLARATION,
+    INHAND_SPACE,
+    [
+        "results/tables/inhand_filtering.csv",
+        "results/tables/inhand_goals.csv",
+        "results/tables/inhand_selection.csv",
+        "results/figures/inhand_fig2c_features.png",
+        "results/figures/inhand_fig3_bspace.png",
+        "results/figures/inhand_fig4_filtering.png",
+        "results/figures/inhand_fig5_values.png",
+    ],
+    INHAND_VALIDATION_SPACE,
+)
+
+
+wildcard_constraints:
+    features="|".join(INHAND_DECLARATION.methods),
+    n_windows=r"\d+",
 
 
 rule inhand:
     input:
-        inhand_targets(),
+        EXPERIMENTS["inhand"]["targets"],
 
 
-rule inhand_simulate_train:
+rule inhand_simulate:
     output:
-        trace="results/inhand/data/train_chunk~{chunk}.npz",
-        sidecar="results/inhand/data/train_chunk~{chunk}.json",
+        trace="results/inhand/data/{split}~{index}.npz",
+        sidecar="results/inhand/data/{split}~{index}.json",
     log:
-        "results/logs/inhand_simulate_train/chunk~{chunk}.log",
+        "results/logs/inhand_simulate/{split}~{index}.log",
     benchmark:
-        "results/benchmarks/inhand_simulate_train/chunk~{chunk}.tsv"
+        "results/benchmarks/inhand_simulate/{split}~{index}.tsv"
     conda:
         "../../envs_drake/environment.yaml"
     threads: 1
     resources:
-        **get_resources("inhand_simulate_train"),
+        **get_resources("inhand_simulate"),
     params:
         world=INHAND["world"],
-        seed=lambda wildcards: INHAND_DATA["seed"] + int(wildcards.chunk),
-        n_episodes=INHAND_DATA["episodes_per_chunk"],
-        n_actions=INHAND_DATA["actions_per_episode"],
+        simulation=get_inhand_simulation,
     script:
         "../scripts/inhand_simulate.py"
 
 
-rule inhand_simulate_test:
+rule inhand_validate:
+    input:
+        train=INHAND_TRAIN,
+        validation=inhand_data("validation"),
     output:
-        trace="results/inhand/data/test_sequence~{sequence}.npz",
-        sidecar="results/inhand/data/test_sequence~{sequence}.json",
+        scores=f"results/inhand/validation/{INHAND_VALIDATION_SPACE.wildcard_pattern}/scores.csv",
+        params=f"results/inhand/validation/{INHAND_VALIDATION_SPACE.wildcard_pattern}/params.json",
     log:
-        "results/logs/inhand_simulate_test/sequence~{sequence}.log",
+        f"results/logs/inhand_validate/{INHAND_VALIDATION_SPACE.wildcard_pattern}.log",
     benchmark:
-        "results/benchmarks/inhand_simulate_test/sequence~{sequence}.tsv"
+        f"results/benchmarks/inhand_validate/{INHAND_VALIDATION_SPACE.wildcard_pattern}.tsv"
     conda:
-        "../../envs_drake/environment.yaml"
+        "../envs/psrcore.yaml"
     threads: 1
     resources:
-        **get_resources("inhand_simulate_test"),
+        **get_resources("inhand_validate"),
     params:
-        world=INHAND["world"],
-        seed=lambda wildcards: INHAND_DATA["seed"] + 10000 + int(wildcards.sequence),
-        n_episodes=1,
-        n_actions=INHAND_DATA["test_actions"],
+        point=INHAND_VALIDATION_SPACE.instance,
+        model=INHAND["model"],
+        space=INHAND["space"],
     script:
-        "../scripts/inhand_simulate.py"
+        "../scripts/inhand_validate.py"
 
 
 rule inhand_point:
     input:
         train=INHAND_TRAIN,
-        test=INHAND_TEST,
+        test=inhand_data("test"),
+        selection="results/tables/inhand_selection.csv",
     output:
         filtering=report(
-            f"results/inhand/{INHAND_SPACE.wildcard_pattern}/filtering.csv",
+            f"results/inhand/{INHAND_POINT}/filtering.csv",
             caption="../report/inhand_point.rst",
-            category=CATEGORY["inhand"],
+            category=INHAND_CATEGORY,
             subcategory="Sweep points",
             labels=point_labels(INHAND_SPACE),
         ),
-        filtering_steps=f"results/inhand/{INHAND_SPACE.wildcard_pattern}/filtering_steps.csv",
-        goals=f"results/inhand/{INHAND_SPACE.wildcard_pattern}/goals.csv",
-        executions=f"results/inhand/{INHAND_SPACE.wildcard_pattern}/executions.csv",
-        space=f"results/inhand/{INHAND_SPACE.wildcard_pattern}/space.npz",
-        space_sidecar=f"results/inhand/{INHAND_SPACE.wildcard_pattern}/space.json",
-        params=f"results/inhand/{INHAND_SPACE.wildcard_pattern}/params.json",
+        filtering_steps=f"results/inhand/{INHAND_POINT}/filtering_steps.csv",
+        goals=f"results/inhand/{INHAND_POINT}/goals.csv",
+        executions=f"results/inhand/{INHAND_POINT}/executions.csv",
+        space=f"results/inhand/{INHAND_POINT}/space.npz",
+        space_sidecar=f"results/inhand/{INHAND_POINT}/space.json",
+        params=f"results/inhand/{INHAND_POINT}/params.json",
     log:
-        f"results/logs/inhand_point/{INHAND_SPACE.wildcard_pattern}.log",
+        f"results/logs/inhand_point/{INHAND_POINT}.log",
     benchmark:
-        f"results/benchmarks/inhand_point/{INHAND_SPACE.wildcard_pattern}.tsv"
+        f"results/benchmarks/inhand_point/{INHAND_POINT}.tsv"
     conda:
         "../../envs_drake/environment.yaml"
     threads: 1
@@ -82,7 +185,8 @@ rule inhand_point:
         model=INHAND["model"],
         space=INHAND["space"],
         world=INHAND["world"],
-        world_seed=lambda wildcards: INHAND_DATA["seed"] + 20000 + int(wildcards.seed),
+        tune=INHAND.get("tune", {}),
+        world_seed=lambda wildcards: INHAND_SPLITS["closed loop"][0] + int(wildcards.seed),
         goals_max_steps=INHAND["goals_max_steps"],
     script:
         "../scripts/inhand_point.py"
@@ -90,13 +194,13 @@ rule inhand_point:
 
 rule inhand_tables:
     input:
-        filtering=inhand_point_files("filtering.csv"),
-        goals=inhand_point_files("goals.csv"),
+        filtering=point_files("inhand", "filtering.csv", INHAND_SPACE),
+        goals=point_files("inhand", "goals.csv", INHAND_SPACE),
     output:
         filtering=report(
             "results/tables/inhand_filtering.csv",
             caption="../report/inhand_tables.rst",
-            category=CATEGORY["inhand"],
+            category=INHAND_CATEGORY,
             subcategory="Filtering and goals",
             labels=sweep_labels(INHAND_SPACE),
         ),
@@ -105,7 +209,7 @@ rule inhand_tables:
         goals=report(
             "results/tables/inhand_goals.csv",
             caption="../report/inhand_tables.rst",
-            category=CATEGORY["inhand"],
+            category=INHAND_CATEGORY,
             subcategory="Filtering and goals",
             labels=sweep_labels(INHAND_SPACE),
         ),
@@ -127,7 +231,7 @@ rule inhand_fig2c:
         figure=report(
             "results/figures/inhand_fig2c_features.png",
             caption="../report/inhand_fig2c.rst",
-            category=CATEGORY["inhand"],
+            category=INHAND_CATEGORY,
             subcategory="Fig. 2(c)",
             labels=inhand_figure_labels(),
         ),
@@ -154,14 +258,14 @@ rule inhand_fig3_fig5:
         fig3=report(
             "results/figures/inhand_fig3_bspace.png",
             caption="../report/inhand_fig3.rst",
-            category=CATEGORY["inhand"],
+            category=INHAND_CATEGORY,
             subcategory="Fig. 3",
             labels=inhand_figure_labels(),
         ),
         fig5=report(
             "results/figures/inhand_fig5_values.png",
             caption="../report/inhand_fig5.rst",
-            category=CATEGORY["inhand"],
+            category=INHAND_CATEGORY,
             subcategory="Fig. 5",
             labels=inhand_figure_labels(),
         ),
@@ -184,7 +288,7 @@ rule inhand_fig4:
         figure=report(
             "results/figures/inhand_fig4_filtering.png",
             caption="../report/inhand_fig4.rst",
-            category=CATEGORY["inhand"],
+            category=INHAND_CATEGORY,
             subcategory="Fig. 4",
             labels=inhand_figure_labels(),
         ),

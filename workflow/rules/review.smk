@@ -1,5 +1,5 @@
 # Sweep review: build provenance, the run index of every sweep, its per-experiment views
-# (report tables). The experiments come from SWEEPS and BENCHMARKS (review_common.smk).
+# (report tables). The experiments come from EXPERIMENTS and BENCHMARKS (review_common.smk).
 
 
 rule review:
@@ -37,14 +37,21 @@ rule review_runs:
     params:
         runs=get_runs(),
         metrics={
-            **{name: list(sweep["metrics"]) for name, sweep in SWEEPS.items()},
+            **{
+                name: entry["declaration"].metric_names()
+                for name, entry in EXPERIMENTS.items()
+            },
             "bench": sorted(
                 {col for b in BENCHMARKS.values() for col in b["metrics"]}
             ),
         },
         parameters={
-            name: [c for c in sweep["space"].dataframe.columns if c != sweep["method"]]
-            for name, sweep in SWEEPS.items()
+            name: [
+                column
+                for column in entry["space"].dataframe.columns
+                if column != entry["declaration"].method_axis
+            ]
+            for name, entry in EXPERIMENTS.items()
         },
     script:
         "../scripts/review_runs.py"

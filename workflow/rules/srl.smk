@@ -1,9 +1,40 @@
 # Paper 002: KNN-MSE, NIEQA and GTC of every learned state representation of the workbench.
+from psrcore.experiments.srl import DECLARATION as SRL_DECLARATION
+
+SRL = config["srl"]
+SRL_SPACE = sweep_space(
+    itertools.product(SRL_DECLARATION.methods, SRL["seeds"]), ["data", "seed"]
+)
+SRL_CATEGORY = SRL_DECLARATION.category
+register_experiment(
+    SRL_DECLARATION,
+    SRL_SPACE,
+    [
+        "results/tables/srl_scores.csv",
+        "results/tables/srl_table.md",
+        "results/figures/srl_projections.png",
+    ],
+)
+
+
+wildcard_constraints:
+    data="|".join(SRL_DECLARATION.methods),
+
+
+def get_srl_inputs(wildcards):
+    """The training data of the experiment whose states are scored."""
+    return {"inhand": INHAND_TRAIN, "wam": WAM_TRAIN}[wildcards.data]
+
+
+def srl_figure_files():
+    """States of the first seed of every data set (one row each in the figure)."""
+    space = select_space(SRL_SPACE, seed=SRL["seeds"][0])
+    return point_files("srl", "states.npz", space)
 
 
 rule srl:
     input:
-        srl_targets(),
+        EXPERIMENTS["srl"]["targets"],
 
 
 rule srl_point:
@@ -25,8 +56,8 @@ rule srl_point:
         **get_resources("srl_point"),
     params:
         point=SRL_SPACE.instance,
-        inhand_model=INHAND["model"],
-        wam_model=WAM["model"],
+        inhand_model=config["inhand"]["model"],
+        wam_model=config["wam"]["model"],
         max_fit_samples=SRL["max_fit_samples"],
         settings=lambda wildcards: SRL[wildcards.data],
         eval_fraction=SRL["eval_fraction"],
@@ -38,19 +69,19 @@ rule srl_point:
 
 rule srl_tables:
     input:
-        scores=srl_point_files("scores.csv"),
+        scores=point_files("srl", "scores.csv", SRL_SPACE),
     output:
         scores=report(
             "results/tables/srl_scores.csv",
             caption="../report/srl_tables.rst",
-            category="State representations (paper 002)",
+            category=SRL_CATEGORY,
         ),
         summary="results/tables/srl_summary.csv",
         table_csv="results/tables/srl_table.csv",
         table=report(
             "results/tables/srl_table.md",
             caption="../report/srl_tables.rst",
-            category="State representations (paper 002)",
+            category=SRL_CATEGORY,
         ),
     log:
         "results/logs/srl_tables.log",
@@ -58,7 +89,7 @@ rule srl_tables:
         "../envs/psrcore.yaml"
     threads: 1
     params:
-        experiments=SRL_EXPERIMENTS,
+        experiments=list(SRL_DECLARATION.methods),
         seeds=SRL["seeds"],
     script:
         "../scripts/srl_tables.py"
@@ -71,7 +102,7 @@ rule srl_figure:
         figure=report(
             "results/figures/srl_projections.png",
             caption="../report/srl_figure.rst",
-            category="State representations (paper 002)",
+            category=SRL_CATEGORY,
         ),
     log:
         "results/logs/srl_figure.log",
@@ -79,6 +110,6 @@ rule srl_figure:
         "../envs/psrcore.yaml"
     threads: 1
     params:
-        experiments=SRL_EXPERIMENTS,
+        experiments=list(SRL_DECLARATION.methods),
     script:
         "../scripts/srl_figure.py"

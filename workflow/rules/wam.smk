@@ -1,12 +1,113 @@
 # Paper 001: HSE-PSR of the arm + depth camera world (envs_drake/wam.py), Figs. 3A-6.
+# Splits: training, validation and held-out chunks from disjoint world seeds; the tuned
+# values are chosen on validation start points (rule wam_validate, then select).
+from psrcore.experiments.wam import DECLARATION as WAM_DECLARATION
 
+WAM = config["wam"]
+WAM_DATA = WAM["data"]
+WAM_EVALUATION = WAM["evaluation"]
+WAM_FIGURES = WAM["figures"]
+WAM_CATEGORY = WAM_DECLARATION.category
+WAM_DECLARATION.check_config(WAM)
+WAM_SPLITS = {
+    "train": (WAM_DATA["seed"], WAM_DATA["train_chunks"]),
+    "validation": (WAM_DATA["validation_seed"], WAM_DATA["validation_chunks"]),
+    "test": (WAM_DATA["test_seed"], WAM_DATA["test_chunks"]),
+}
+# one world seed per split (chunks are streams of it, envs_drake.wam.chunk_rng)
+check_splits("wam", {split: (seed, 1) for split, (seed, _) in WAM_SPLITS.items()})
+_wam_train_frames = WAM_DATA["train_chunks"] * WAM_DATA["chunk_frames"]
+for _n in WAM["train_sizes"]:
+    if _n > _wam_train_frames:
+        raise ValueError(
+            f"config key wam.train_sizes={_n} must be <= {_wam_train_frames} (the frames that "
+            "wam.data.train_chunks x wam.data.chunk_frames give)"
+        )
+_wam_window = max(
+    WAM_EVALUATION["filter_steps"],
+    WAM_EVALUATION["burn_in"] + WAM_EVALUATION["predict_steps"],
+)
+if _wam_window > WAM_DATA["chunk_frames"]:
+    raise ValueError(
+        f"config key wam.evaluation: max(filter_steps, burn_in + predict_steps)={_wam_window}"
+        f" must be <= wam.data.chunk_frames={WAM_DATA['chunk_frames']} (a held-out chunk)"
+    )
+for _key, _limit, _source in (
+    (
+        "image_steps",
+        min(WAM_EVALUATION["filter_steps"], WAM_EVALUATION["predict_steps"]),
+        "wam.evaluation.filter_steps and predict_steps",
+    ),
+    ("fig4_steps", WAM_DATA["chunk_frames"], "wam.data.chunk_frames"),
+):
+    if max(WAM_FIGURES[_key]) > _limit:
+        raise ValueError(
+            f"config key wam.figures.{_key}={WAM_FIGURES[_key]} must be <= {_limit} ({_source})"
+        )
+for _key, _plural in (("train_size", "train_sizes"), ("rank", "ranks"), ("seed", "seeds")):
+    require_member(
+        f"wam.figures.{_key}", WAM_FIGURES[_key], f"wam.{_plural}", WAM[_plural]
+    )
+if "hsepsr" not in WAM["methods"]:
+    raise ValueError(
+        f"config key wam.methods={WAM['methods']} must include 'hsepsr' (Figs. 4-6 show it)"
+    )
+# baselines have no rank: they get rank 0 in the sweep table
+_wam_points = sweep_space(
+    [
+        (method, train_size, rank, seed)
+        for method in WAM["methods"]
+        for train_size in WAM["train_sizes"]
+        for rank in (WAM["ranks"] if method == "hsepsr" else [0])
+        for seed in WAM["seeds"]
+    ],
+    ["method", "train_size", "rank", "seed"],
+)
+WAM_SPACE = with_variants(WAM_DECLARATION, _wam_points, WAM)
+WAM_VALIDATION_SPACE = with_candidates(WAM_DECLARATION, _wam_points, WAM)
 WAM_POINT = WAM_SPACE.wildcard_pattern
-WAM_CATEGORY = "Arm + depth camera HSE-PSR (paper 001)"
+WAM_FIGURE_POINT = {
+    "method": "hsepsr",
+    "train_size": WAM_FIGURES["train_size"],
+    "rank": WAM_FIGURES["rank"],
+    "seed": WAM_FIGURES["seed"],
+    "variant": SELECTED_VARIANT,
+}
+
+
+def wam_data(split):
+    count = WAM_SPLITS[split][1]
+    return [f"results/wam/data/{split}_chunk~{chunk}.npz" for chunk in range(count)]
+
+
+WAM_TRAIN = wam_data("train")
+register_experiment(
+    WAM_DECLARATION,
+    WAM_SPACE,
+    [
+        "results/tables/wam_errors.csv",
+        "results/tables/wam_summary.csv",
+        "results/tables/wam_summary.md",
+        "results/tables/wam_steps.csv",
+        "results/tables/wam_selection.csv",
+        "results/figures/wam_fig3a_encoder.png",
+        "results/figures/wam_fig4_images.png",
+        "results/figures/wam_fig5ab_mse.png",
+        "results/figures/wam_fig5cd_images.png",
+        "results/figures/wam_fig6_one_step.png",
+    ],
+    WAM_VALIDATION_SPACE,
+)
+
+
+wildcard_constraints:
+    method="|".join(WAM_DECLARATION.methods),
+    train_size=r"\d+",
 
 
 rule wam:
     input:
-        wam_targets(),
+        EXPERIMENTS["wam"]["targets"],
 
 
 rule wam_simulate:
@@ -24,75 +125,96 @@ rule wam_simulate:
         **get_resources("wam_simulate"),
     params:
         world=WAM["world"],
-        seed=get_wam_chunk_seed,
-        start_frame=get_wam_start_frame,
+        seed=lambda wildcards: WAM_SPLITS[wildcards.split][0],
+        start_frame=lambda wildcards: int(wildcards.chunk) * WAM_DATA["chunk_frames"],
         n_frames=WAM_DATA["chunk_frames"],
     script:
         "../scripts/wam_simulate.py"
 
 
-rule wam_point_hsepsr:
+rule wam_validate:
     input:
         train=WAM_TRAIN,
-        test=WAM_TEST,
+        validation=wam_data("validation"),
+    output:
+        scores=f"results/wam/validation/{WAM_VALIDATION_SPACE.wildcard_pattern}/scores.csv",
+        params=f"results/wam/validation/{WAM_VALIDATION_SPACE.wildcard_pattern}/params.json",
+    log:
+        f"results/logs/wam_validate/{WAM_VALIDATION_SPACE.wildcard_pattern}.log",
+    benchmark:
+        f"results/benchmarks/wam_validate/{WAM_VALIDATION_SPACE.wildcard_pattern}.tsv"
+    conda:
+        "../envs/psrcore.yaml"
+    threads: 2
+    resources:
+        **get_resources("wam_validate"),
+    params:
+        point=WAM_VALIDATION_SPACE.instance,
+        model=WAM["model"],
+        evaluation=WAM_EVALUATION,
+    script:
+        "../scripts/wam_validate.py"
+
+
+rule wam_point:
+    input:
+        train=WAM_TRAIN,
+        test=wam_data("test"),
+        selection="results/tables/wam_selection.csv",
     output:
         steps=f"results/wam/{WAM_POINT}/steps.csv",
         metrics=f"results/wam/{WAM_POINT}/metrics.csv",
-        images=f"results/wam/{WAM_POINT}/images.npz",
-        images_sidecar=f"results/wam/{WAM_POINT}/images.json",
         params=f"results/wam/{WAM_POINT}/params.json",
     log:
         f"results/logs/wam_point/{WAM_POINT}.log",
     benchmark:
         f"results/benchmarks/wam_point/{WAM_POINT}.tsv"
-    wildcard_constraints:
-        method="hsepsr",
     conda:
-        "../../envs_drake/environment.yaml"
+        "../envs/psrcore.yaml"
     threads: 2
     resources:
         **get_resources("wam_point"),
     params:
         point=WAM_SPACE.instance,
         model=WAM["model"],
+        tune=WAM.get("tune", {}),
+        evaluation=WAM_EVALUATION,
+    script:
+        "../scripts/wam_point.py"
+
+
+rule wam_images:
+    input:
+        train=WAM_TRAIN,
+        test=wam_data("test"),
+        selection="results/tables/wam_selection.csv",
+    output:
+        images="results/wam/figure_images.npz",
+        sidecar="results/wam/figure_images.json",
+    log:
+        "results/logs/wam_images.log",
+    benchmark:
+        "results/benchmarks/wam_images.tsv"
+    conda:
+        "../envs/psrcore.yaml"
+    threads: 2
+    resources:
+        **get_resources("wam_point"),
+    params:
+        point=WAM_FIGURE_POINT,
+        model=WAM["model"],
+        tune=WAM.get("tune", {}),
         evaluation=WAM_EVALUATION,
         image_steps=WAM_FIGURES["image_steps"],
         fig4_steps=WAM_FIGURES["fig4_steps"],
     script:
-        "../scripts/wam_point.py"
-
-
-rule wam_point_baseline:
-    input:
-        train=WAM_TRAIN,
-        test=WAM_TEST,
-    output:
-        steps=f"results/wam/{WAM_POINT}/steps.csv",
-        metrics=f"results/wam/{WAM_POINT}/metrics.csv",
-        params=f"results/wam/{WAM_POINT}/params.json",
-    log:
-        f"results/logs/wam_point/{WAM_POINT}.log",
-    benchmark:
-        f"results/benchmarks/wam_point/{WAM_POINT}.tsv"
-    wildcard_constraints:
-        method="kernel_regression|nn",
-    conda:
-        "../../envs_drake/environment.yaml"
-    threads: 2
-    resources:
-        **get_resources("wam_point"),
-    params:
-        point=WAM_SPACE.instance,
-        model=WAM["model"],
-        evaluation=WAM_EVALUATION,
-    script:
-        "../scripts/wam_point.py"
+        "../scripts/wam_images.py"
 
 
 rule wam_tables:
     input:
-        steps=wam_point_files("steps.csv"),
-        metrics=wam_point_files("metrics.csv"),
+        steps=point_files("wam", "steps.csv", WAM_SPACE),
+        metrics=point_files("wam", "metrics.csv", WAM_SPACE),
     output:
         errors=report(
             "results/tables/wam_errors.csv",
@@ -137,7 +259,7 @@ rule wam_fig3a:
 
 rule wam_fig4_fig5cd:
     input:
-        images=get_wam_figure_images,
+        images="results/wam/figure_images.npz",
     output:
         fig4=report(
             "results/figures/wam_fig4_images.png",

@@ -26,6 +26,18 @@ $defs:
     properties:
       mem_mb: {type: integer, minimum: 1, description: memory per job in MB}
       runtime: {type: integer, minimum: 1, description: wall-clock limit per job in minutes}
+  tune:
+    type: object
+    description: candidates per tuned parameter (names and values checked against the declaration)
+    additionalProperties: {type: array, minItems: 1}
+  paper_rules:
+    type: array
+    uniqueItems: true
+    description: departures whose paper value also runs on test (names checked against the declaration)
+    items: {type: string}
+  selection_metric:
+    type: string
+    description: validation metric that picks tuned values (checked against the declaration)
   int_list:
     type: array
     minItems: 1
@@ -118,14 +130,17 @@ properties:
       data:
         type: object
         additionalProperties: false
-        required: [seed, train_chunks, episodes_per_chunk, actions_per_episode, test_sequences,
-                   test_actions]
+        required: [seed, validation_seed, test_seed, train_chunks, episodes_per_chunk,
+                   actions_per_episode, validation_sequences, test_sequences, test_actions]
         properties:
           seed: {$ref: "#/$defs/seed"}
+          validation_seed: {$ref: "#/$defs/seed"}
+          test_seed: {$ref: "#/$defs/seed"}
           train_chunks: {$ref: "#/$defs/positive_int"}
           episodes_per_chunk: {$ref: "#/$defs/positive_int"}
           actions_per_episode: {type: integer, minimum: 2}
-          test_sequences: {$ref: "#/$defs/positive_int"}
+          validation_sequences: {type: integer, minimum: 0}
+          test_sequences: {type: integer, minimum: 0}
           test_actions: {type: integer, minimum: 2}
       features:
         type: array
@@ -142,19 +157,18 @@ properties:
       model:
         type: object
         additionalProperties: false
-        required: [window, n_centers, n_symbols, n_observation_centers, observation_bandwidth,
-                   decay, subsequence_length]
+        required: [window, n_centers, n_symbols, n_observation_centers, decay,
+                   subsequence_length]
         properties:
           window: {$ref: "#/$defs/positive_int"}
           n_centers: {$ref: "#/$defs/positive_int"}
           n_symbols: {type: integer, minimum: 2}
           n_observation_centers: {type: integer, minimum: 2}
-          observation_bandwidth:
-            oneOf:
-              - {const: median}
-              - {type: number, exclusiveMinimum: 0}
           decay: {type: number, exclusiveMinimum: 0, maximum: 1}
           subsequence_length: {$ref: "#/$defs/positive_int"}
+      tune: {$ref: "#/$defs/tune"}
+      paper_rules: {$ref: "#/$defs/paper_rules"}
+      selection_metric: {$ref: "#/$defs/selection_metric"}
       space:
         type: object
         additionalProperties: false
@@ -235,11 +249,15 @@ properties:
       data:
         type: object
         additionalProperties: false
-        required: [seed, chunk_frames, train_chunks, test_chunks]
+        required: [seed, validation_seed, test_seed, chunk_frames, train_chunks,
+                   validation_chunks, test_chunks]
         properties:
           seed: {$ref: "#/$defs/seed"}
+          validation_seed: {$ref: "#/$defs/seed"}
+          test_seed: {$ref: "#/$defs/seed"}
           chunk_frames: {type: integer, minimum: 2}
           train_chunks: {$ref: "#/$defs/positive_int"}
+          validation_chunks: {$ref: "#/$defs/positive_int"}
           test_chunks: {$ref: "#/$defs/positive_int"}
       methods:
         type: array
@@ -260,10 +278,9 @@ properties:
       model:
         type: object
         additionalProperties: false
-        required: [ridge, observation_ridge, bandwidth, test_length]
+        required: [ridge, bandwidth, test_length]
         properties:
           ridge: {type: number, exclusiveMinimum: 0}
-          observation_ridge: {type: number, exclusiveMinimum: 0}
           bandwidth:
             oneOf:
               - {const: median}
@@ -276,6 +293,9 @@ properties:
                     - {const: median}
                     - {type: number, exclusiveMinimum: 0}
           test_length: {$ref: "#/$defs/positive_int"}
+      tune: {$ref: "#/$defs/tune"}
+      paper_rules: {$ref: "#/$defs/paper_rules"}
+      selection_metric: {$ref: "#/$defs/selection_metric"}
       evaluation:
         type: object
         additionalProperties: false

@@ -1,30 +1,28 @@
-"""Rules inhand_simulate_train / _test: episodes of random actions in the Drake in-hand world.
+"""Rule inhand_simulate: episodes of random actions in the Drake in-hand world, one split file.
 
 A diverged simulation is logged with its seed and step and never saved: the
-chunk is simulated again from the next attempt's seed (at most three attempts).
+file is simulated again from the next attempt's seed (at most three attempts).
 """
 
 from envs_drake.inhand import InHandParams, SimulationDiverged, simulate_episodes
 from psrcore.data import save_trajectories
-from psrcore.utils import limit_blas_threads, log_to_file
+from psrcore.utils import limit_blas_threads, log_progress, log_to_file
 from psrcore.utils.retry import first_successful_seed
 
 log = log_to_file(snakemake.log[0])
-n_episodes, n_actions = snakemake.params.n_episodes, snakemake.params.n_actions
-
-
-def progress(step, total):
-    if step % 10 == 0 or step == total:
-        log.info("step %d/%d", step, total)
+simulation = snakemake.params.simulation
+progress = log_progress("pushes")
 
 
 def simulate(seed):
     params = InHandParams(seed=seed, **snakemake.params.world)
-    return simulate_episodes(params, n_episodes, n_actions, progress=progress)
+    return simulate_episodes(
+        params, simulation["n_episodes"], simulation["n_actions"], progress=progress
+    )
 
 
 with limit_blas_threads(snakemake.threads):
     episodes, seed, attempt = first_successful_seed(
-        simulate, snakemake.params.seed, SimulationDiverged, log=log
+        simulate, simulation["seed"], SimulationDiverged, log=log
     )
 save_trajectories(snakemake.output.trace, episodes, metadata={"seed": seed, "attempt": attempt})

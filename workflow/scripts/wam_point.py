@@ -1,46 +1,25 @@
-"""Rules wam_point_hsepsr / _baseline: fit one method, filter and predict the held-out chunks."""
+"""Rule wam_point: one method with its chosen values, filtering and predicting held-out chunks."""
 
-from psrcore.experiments.wam import (
-    error_table,
-    evaluate,
-    figure_images,
-    fit_method,
-    load_chunk,
-    per_start_metrics,
-    start_points,
-    training_prefix,
-    window_length,
-)
-from psrcore.utils import limit_blas_threads, log_to_file, save_npz, write_table
-from psrcore.utils.runs import save_run_params
+import pandas as pd
+
+from psrcore.experiments.wam import DECLARATION, load_chunk, run_point
+from psrcore.selection import chosen_values, point_values
+from psrcore.utils import limit_blas_threads, log_to_file, save_run_params, write_table
 
 log = log_to_file(snakemake.log[0])
-point = {k: v.item() if hasattr(v, "item") else v for k, v in snakemake.params.point.items()}
-evaluation = dict(snakemake.params.evaluation)
-log.info("sweep point %s, evaluation %s", point, evaluation)
-
-
+point = point_values(snakemake.params.point)
+tuned = DECLARATION.tuned_names(point["method"], snakemake.params.tune)
+chosen = chosen_values(
+    pd.read_csv(snakemake.input.selection), DECLARATION.table_point(point), tuned
+)
+log.info("sweep point %s, chosen on validation %s", point, chosen)
 with limit_blas_threads(snakemake.threads):
-    train = training_prefix([load_chunk(p)[0] for p in snakemake.input.train], point["train_size"])
-    tests, shapes = zip(*(load_chunk(p) for p in snakemake.input.test), strict=True)
-    steps = {k: evaluation[k] for k in ("filter_steps", "burn_in", "predict_steps")}
-    starts = start_points(
-        [len(t) for t in tests], evaluation["n_starts"], window_length(**steps), evaluation["seed"]
+    train = [load_chunk(path)[0] for path in snakemake.input.train]
+    tests = [load_chunk(path)[0] for path in snakemake.input.test]
+    steps, metrics = run_point(
+        train, tests, point, snakemake.params.model, snakemake.params.evaluation, chosen
     )
-    model = fit_method(point["method"], train, point["rank"], snakemake.params.model, point["seed"])
-    log.info("fitted %s on %d frames", point["method"], point["train_size"])
-    table = error_table(evaluate(point["method"], model, tests, starts, **steps), starts, point)
-    if hasattr(snakemake.output, "images"):  # rule wam_point_hsepsr
-        images = figure_images(
-            model,
-            tests,
-            starts[0],
-            snakemake.params.image_steps,
-            snakemake.params.fig4_steps,
-            steps["burn_in"],
-            steps["predict_steps"],
-        )
-        save_npz(snakemake.output.images, {**images, "image_shape": shapes[0]}, metadata=point)
-write_table(table, snakemake.output.steps)
-write_table(per_start_metrics(table), snakemake.output.metrics)
-save_run_params(snakemake.output.params, snakemake.params, snakemake.threads)
+write_table(steps, snakemake.output.steps)
+write_table(metrics, snakemake.output.metrics)
+save_run_params(snakemake.output.params, {**dict(snakemake.params.items()), "chosen": chosen},
+                snakemake.threads)  # fmt: skip

@@ -1,0 +1,221 @@
+"""What an experiment declares once: its sweep, methods, metrics, tunables and paper rules.
+
+Every experiment module (``psrcore.experiments.<name>``) holds one :class:`Experiment`,
+``DECLARATION``. The workflow (``workflow/rules/<name>.smk``), the run index, the report and
+the notebooks read it; no method, metric or category name of an experiment is written
+anywhere else (ARCHITECTURE.md, "Two extension points").
+
+Selection (ARCHITECTURE.md, "Splits and selection"): every candidate of
+``config[<name>]["tune"]`` is a job scored on the validation split by
+``selection_metric``; :func:`psrcore.selection.select` picks the best per point; a
+:class:`PaperRule` is a departure from the paper whose paper value runs on test beside the
+selected one, as a value ``paper_<name>`` of the ``variant`` sweep axis.
+"""
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+SELECTED_VARIANT = "selected"
+
+
+@dataclass(frozen=True)
+class Metric:
+    """A scalar a sweep point reports, as the run index reads it from a tidy table.
+
+    ``value`` of the rows of ``table`` whose ``metric`` column equals ``metric`` (default:
+    ``name``) and that match the pandas query ``where``, averaged.
+    """
+
+    name: str
+    table: str
+    lower_is_better: bool = True
+    metric: str | None = None
+    where: str | None = None
+
+    def run_index_spec(self):
+        """``{"table", "metric", "where"}`` for :func:`psrcore.utils.runs.point_metrics`."""
+        spec = {"table": self.table, "metric": self.metric or self.name}
+        if self.where:
+            spec["where"] = self.where
+        return spec
+
+
+@dataclass(frozen=True)
+class Tunable:
+    """A hyperparameter chosen on validation among the config's candidates.
+
+    ``part`` names the parameter group it belongs to (``"model"``, ``"space"``), ``methods``
+    the methods it applies to (empty: all), ``is_valid`` checks one candidate and ``allowed``
+    says in words what ``is_valid`` accepts.
+    """
+
+    name: str
+    part: str
+    allowed: str
+    is_valid: Callable[[object], bool]
+    methods: tuple = ()
+
+
+@dataclass(frozen=True)
+class PaperRule:
+    """A departure from the paper: parameter ``name`` of ``part`` and the paper's value."""
+
+    name: str
+    part: str
+    paper_value: object
+    methods: tuple = ()
+
+    @property
+    def variant(self):
+        """The ``variant`` sweep value whose test run reverts this departure."""
+        return f"paper_{self.name}"
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """The declaration of one experiment (see the module docstring).
+
+    Parameters
+    ----------
+    name : str
+        Config key, results folder and target name.
+    category : str
+        Report category.
+    method_axis : str
+        Sweep column shown as ``method`` in the run index.
+    methods : tuple of str
+        Values the method axis may take.
+    point_rule : str
+        Rule that computes one sweep point (its benchmark folder).
+    metrics : tuple of Metric
+        Columns of the run index (and the candidates of ``selection_metric``).
+    selection_metric : str or None
+        Name of the validation metric that picks tuned values (None: nothing tuned).
+    tunables : tuple of Tunable
+    paper_rules : tuple of PaperRule
+    subcategories : tuple of str
+        Report subcategories of the experiment's outputs.
+    """
+
+    name: str
+    category: str
+    method_axis: str
+    methods: tuple
+    point_rule: str
+    metrics: tuple
+    selection_metric: str | None = None
+    tunables: tuple = ()
+    paper_rules: tuple = ()
+    subcategories: tuple = field(default_factory=tuple)
+
+    def metric(self, name):
+        """The :class:`Metric` called ``name``."""
+        for metric in self.metrics:
+            if metric.name == name:
+                return metric
+        raise KeyError(f"{self.name}: no metric {name!r}; metrics: {self.metric_names()}")
+
+    def metric_names(self):
+        return [metric.name for metric in self.metrics]
+
+    def run_index_metrics(self):
+        """Run index column -> :meth:`Metric.run_index_spec`."""
+        return {metric.name: metric.run_index_spec() for metric in self.metrics}
+
+    def tunable(self, name):
+        for tunable in self.tunables:
+            if tunable.name == name:
+                return tunable
+        allowed = [t.name for t in self.tunables]
+        raise ValueError(f"config key {self.name}.tune.{name} is not tunable; allowed: {allowed}")
+
+    def table_columns(self, columns):
+        """Sweep columns as the tidy tables name them: the method axis is ``method``."""
+        return ["method" if column == self.method_axis else column for column in columns]
+
+    def table_point(self, point):
+        """A sweep point (column -> value) with its columns named as in the tidy tables."""
+        return dict(zip(self.table_columns(point), point.values(), strict=True))
+
+    def tuned_names(self, method, tune):
+        """Names in the config's ``tune`` mapping that apply to ``method``."""
+        return [name for name in tune if method in (self.tunable(name).methods or self.methods)]
+
+    def variants(self, method, paper_rules=None):
+        """Values of the ``variant`` axis for ``method``: selected, then each paper rule's.
+
+        ``paper_rules`` (names) restricts the paper rules to those listed (config); a rule
+        applies to ``method`` when its ``methods`` is empty or holds it.
+        """
+        names = [r.name for r in self.paper_rules] if paper_rules is None else paper_rules
+        return [SELECTED_VARIANT] + [
+            rule.variant
+            for rule in self.paper_rules
+            if rule.name in names and (not rule.methods or method in rule.methods)
+        ]
+
+    def paper_rule(self, variant):
+        """The :class:`PaperRule` behind a ``variant`` value (None for ``selected``)."""
+        if variant == SELECTED_VARIANT:
+            return None
+        for paper_rule in self.paper_rules:
+            if paper_rule.variant == variant:
+                return paper_rule
+        allowed = [SELECTED_VARIANT, *(r.variant for r in self.paper_rules)]
+        raise ValueError(f"{self.name}: variant={variant!r} must be one of {allowed}")
+
+    def check_config(self, section):
+        """Reject unknown tune keys, bad candidates, paper rules and selection metric.
+
+        ``section`` is ``config[self.name]``; messages name the key and the allowed values.
+        """
+        for name, candidates in section.get("tune", {}).items():
+            tunable = self.tunable(name)
+            if not isinstance(candidates, list) or not candidates:
+                raise ValueError(
+                    f"config key {self.name}.tune.{name}={candidates!r} must be a non-empty list"
+                )
+            for value in candidates:
+                if not tunable.is_valid(value):
+                    raise ValueError(
+                        f"config key {self.name}.tune.{name}: candidate {value!r} must be "
+                        f"{tunable.allowed}"
+                    )
+            if name in section.get(tunable.part, {}):
+                raise ValueError(
+                    f"config key {self.name}.{tunable.part}.{name} is tuned "
+                    f"({self.name}.tune.{name}): remove it from {self.name}.{tunable.part}"
+                )
+        allowed_rules = [rule.name for rule in self.paper_rules]
+        for name in section.get("paper_rules", []):
+            if name not in allowed_rules:
+                raise ValueError(
+                    f"config key {self.name}.paper_rules: {name!r} must be one of {allowed_rules}"
+                )
+        metric = self.selection_metric_of(section)
+        if self.tunables and metric not in self.metric_names():
+            raise ValueError(
+                f"config key {self.name}.selection_metric={metric!r} must be one of "
+                f"{self.metric_names()}"
+            )
+
+    def selection_metric_of(self, section):
+        """``selection_metric`` of the config section, else the declared one."""
+        return section.get("selection_metric", self.selection_metric)
+
+
+def is_positive_number(value):
+    """True for a finite real number > 0 (not a bool)."""
+    return (
+        isinstance(value, int | float) and not isinstance(value, bool) and 0 < value < float("inf")
+    )
+
+
+def is_positive_or_median(value):
+    """A positive number or the string ``"median"`` (the median trick)."""
+    return value == "median" or is_positive_number(value)
+
+
+def paper_or(value):
+    """A parameter value for a table column: None (the paper's rule) as ``"paper"``."""
+    return "paper" if value is None else value

@@ -1,0 +1,143 @@
+"""Selection on validation scores and the experiment declarations' config checks."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from psrcore.exceptions import SelectionError
+from psrcore.experiments import arcube, inhand, srl, wam
+from psrcore.experiments.declaration import SELECTED_VARIANT
+from psrcore.selection import (
+    candidate_grid,
+    chosen_values,
+    parse_value,
+    point_values,
+    select,
+    selection_table,
+)
+
+DECLARATIONS = [arcube.DECLARATION, inhand.DECLARATION, srl.DECLARATION, wam.DECLARATION]
+
+
+def _scores(values, width=(1.0, 2.5, "median")):
+    """Validation rows of two seeds x the candidates, in candidate order."""
+    rows = [
+        ("string", seed, w, "mean_abs_error_deg", v)
+        for seed, seed_values in enumerate(values)
+        for w, v in zip(width, seed_values, strict=True)
+    ]
+    return pd.DataFrame(rows, columns=["method", "seed", "width", "metric", "value"])
+
+
+def test_select_picks_the_lowest_score_per_point_by_hand():
+    table = select(_scores([[3.0, 1.0, 2.0], [0.5, 4.0, 0.7]]), ["method", "seed"], ["width"],
+                   "mean_abs_error_deg")  # fmt: skip
+    chosen = table[table["chosen"]]
+    assert list(chosen["width"]) == [2.5, 1.0]
+    assert list(chosen["score"]) == [1.0, 0.5]
+    assert table["chosen"].sum() == 2 and len(table) == 6
+
+
+def test_select_higher_is_better_ties_and_nan():
+    scores = _scores([[np.nan, 2.0, 2.0], [1.0, np.nan, 3.0]])
+    table = select(scores, ["method", "seed"], ["width"], "mean_abs_error_deg", False)
+    # a tie goes to the first candidate in config order; NaN is never chosen
+    assert list(table[table["chosen"]]["width"]) == [2.5, "median"]
+
+
+def test_select_reads_only_the_rows_of_the_metric_and_the_where_query():
+    scores = _scores([[3.0, 1.0, 2.0]])
+    scores["step"] = np.nan
+    per_step = scores.assign(step=1.0, value=[0.0, 9.0, 9.0])  # better per-step rows: ignored
+    other = scores.assign(metric="restarts", value=0.0)
+    table = select(pd.concat([scores, per_step, other]), ["method", "seed"], ["width"],
+                   "mean_abs_error_deg", where="step.isna()")  # fmt: skip
+    assert list(table[table["chosen"]]["width"]) == [2.5]
+    with pytest.raises(SelectionError, match="several mean_abs_error_deg rows per candidate"):
+        select(pd.concat([scores, per_step]), ["method", "seed"], ["width"], "mean_abs_error_deg")
+
+
+@pytest.mark.parametrize(
+    ("scores", "match"),
+    [
+        (_scores([[np.nan, np.nan, np.nan]]), "no finite validation"),
+        (_scores([[1.0, 2.0, 3.0]]).assign(metric="other"), "no validation rows of metric"),
+        (_scores([[1.0, 2.0, 3.0]]).drop(columns="width"), r"lack the columns \['width'\]"),
+    ],
+)
+def test_select_fails_with_a_typed_error(scores, match):
+    with pytest.raises(SelectionError, match=match):
+        select(scores, ["method", "seed"], ["width"], "mean_abs_error_deg")
+    assert issubclass(SelectionError, ValueError)
+
+
+def test_chosen_values_round_trip_through_csv(tmp_path):
+    table = select(_scores([[3.0, 1.0, 2.0], [0.5, 4.0, 0.1]]), ["method", "seed"], ["width"],
+                   "mean_abs_error_deg")  # fmt: skip
+    table.to_csv(tmp_path / "selection.csv", index=False)
+    back = pd.read_csv(tmp_path / "selection.csv", dtype={"width": str})
+    point = {"method": "string", "seed": 1, "variant": SELECTED_VARIANT}
+    assert chosen_values(back, point, ["width"]) == {"width": "median"}
+    assert chosen_values(back, {**point, "seed": 0}, ["width"]) == {"width": 2.5}
+    assert chosen_values(back, point, []) == {}
+    with pytest.raises(SelectionError, match="0 chosen candidates"):
+        chosen_values(back, {**point, "seed": 7}, ["width"])
+
+
+def test_selection_table_without_candidates_is_empty_with_columns():
+    table = selection_table([], ["method", "seed"], [], "mean_abs_error_deg")
+    assert table.empty and list(table.columns) == ["method", "seed", "metric", "score", "chosen"]
+
+
+def test_candidate_grid_and_value_parsing():
+    assert candidate_grid({}) == [{}]
+    assert candidate_grid({"a": [1, 2], "b": ["x"]}) == [{"a": 1, "b": "x"}, {"a": 2, "b": "x"}]
+    assert [parse_value(v) for v in ("1e-06", "2.5", "10", "median")] == [1e-6, 2.5, 10, "median"]
+    assert point_values({"seed": np.int64(3), "w": "1e-06"}) == {"seed": 3, "w": 1e-6}
+
+
+@pytest.mark.parametrize("declaration", DECLARATIONS, ids=lambda d: d.name)
+def test_declarations_name_their_metrics_and_variants(declaration):
+    names = declaration.metric_names()
+    assert len(names) == len(set(names)) and names
+    if declaration.selection_metric is not None:
+        assert declaration.selection_metric in names
+    for method in declaration.methods:
+        assert declaration.variants(method)[0] == SELECTED_VARIANT
+    for rule in declaration.paper_rules:
+        assert declaration.paper_rule(rule.variant) is rule
+
+
+def test_inhand_variants_revert_one_departure_each():
+    model, space = {"window": 3}, {"policy_neighbors": 10, "transition_label_gap": 20.0}
+    point = {"features": "rbf", "rank": 3, "seed": 0, "variant": SELECTED_VARIANT}
+    chosen = {"observation_bandwidth": 2.5}
+    model_params, space_params = inhand.point_settings(point, model, space, chosen)
+    assert model_params["observation_bandwidth"] == 2.5 and space_params == space
+    reverted = {**point, "variant": "paper_policy_neighbors"}
+    model_params, space_params = inhand.point_settings(reverted, model, space, chosen)
+    assert model_params["observation_bandwidth"] == 2.5
+    assert space_params == {"policy_neighbors": 1, "transition_label_gap": 20.0}
+    reverted = {**point, "variant": "paper_observation_bandwidth"}
+    assert inhand.point_settings(reverted, model, space, chosen)[0]["observation_bandwidth"] is None
+    assert wam.DECLARATION.variants("nn") == [SELECTED_VARIANT]
+    assert wam.DECLARATION.variants("hsepsr") == [SELECTED_VARIANT, "paper_observation_ridge"]
+
+
+@pytest.mark.parametrize(
+    ("section", "match"),
+    [
+        ({"tune": {"observation_width": [1.0]}}, r"inhand.tune.observation_width is not tunable"),
+        ({"tune": {"observation_bandwidth": [1.0, -2.0]}}, r"candidate -2.0 must be 'median' or"),
+        ({"tune": {"observation_bandwidth": []}}, "must be a non-empty list"),
+        (
+            {"tune": {"observation_bandwidth": [1.0]}, "model": {"observation_bandwidth": 2.5}},
+            "inhand.model.observation_bandwidth is tuned",
+        ),
+        ({"paper_rules": ["decay"]}, r"paper_rules: 'decay' must be one of \['observation_"),
+        ({"selection_metric": "accuracy"}, r"selection_metric='accuracy' must be one of"),
+    ],
+)
+def test_bad_tune_config_names_the_key_and_the_allowed_values(section, match):
+    with pytest.raises(ValueError, match=match):
+        inhand.DECLARATION.check_config(section)
