@@ -17,193 +17,50 @@ push is capped by the lift actuator's effort limit on top of gravity compensatio
 """
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from pydrake.geometry import ProximityProperties, Role, RoleAssign
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-from pydrake.multibody.tree import PdControllerGains
+from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
+from envs_drake.inhand_params import ACTUATED_JOINTS, InHandContact, InHandParams
+from envs_drake.plumbing import (
+    MODELS_DIR,
+    SimulationDiverged,
+    check_finite_state,
+    model_path,
+    params_metadata,
+)
 from psrcore.data import Trajectory
 
-MODELS_DIR = Path(__file__).resolve().parent / "models"
+__all__ = [
+    "MOMENT_NAMES",
+    "N_ACTIONS",
+    "N_PADS",
+    "InHandContact",
+    "InHandHandles",
+    "InHandParams",
+    "InHandWorld",
+    "SimulationDiverged",
+    "build_inhand_world",
+    "image_moments",
+    "params_metadata",
+    "simulate_episodes",
+]
+
 N_ACTIONS = 6
 N_PADS = 2
 MOMENT_NAMES = ("mu20", "mu02", "mu11")
 
-# PD gains of the gripper's actuated joints (SAP's implicit PD, stable for stiff gains). The
-# slider and tilt hold their set points firmly; the lift is softer and its effort limit
-# (InHandParams.push_effort_limit) caps the push.
-_CONTROLLER_GAINS = {
-    "x_slider": PdControllerGains(p=4000.0, d=200.0),
-    "lift": PdControllerGains(p=800.0, d=40.0),
-    "tilt": PdControllerGains(p=200.0, d=4.0),
-}
-_ACTUATED_JOINTS = ("x_slider", "lift", "tilt")
 _FINGER_JOINTS = ("left_finger_slide", "right_finger_slide")
 _PAD_GEOMETRIES = ("gripper::left_pad", "gripper::right_pad")
-_INITIAL_GAP = 1e-4  # m of pad penetration when the marker is first placed in the grasp
-_NEUTRAL_HEIGHT = 0.1  # m above the table top for the first placement
+_MARKER_GEOMETRY = "marker::marker_collision"
+_TABLE_GEOMETRY = "table::table_collision"
 _AXIS_SAMPLES = 65  # points along the marker axis when clearing the table edge
-
-
-class SimulationDiverged(RuntimeError):
-    """The simulation left the physically meaningful regime (NaN, penetration, lost grasp)."""
-
-
-@dataclass(frozen=True)
-class InHandParams:
-    """Parameters of the in-hand world (paper 000, Sec. IV-A; defaults from drake.md).
-
-    Parameters
-    ----------
-    seed : int
-        Seed of the one Generator that draws the initial angle, label noise and actions.
-    time_step : float
-        Discrete time step of the plant in seconds (SAP; 1-5 ms agree).
-    squeeze_force : float
-        Constant closing force on each finger, N.
-    push_effort_limit : float
-        Effort limit of the lift actuator on top of gravity compensation, N.
-    push_speed : float
-        Vertical speed of the gripper during a push and its return, m/s.
-    approach_clearance : float
-        Gap between the marker and the table at the start of a push, m.
-    overshoot : float
-        Distance the gripper goes on past the first marker-table contact, m. At 16 mm a push
-        turns the marker by 5-25 deg between -90 and +90 (about twice the turns at 8 mm), so
-        each of the paper's goals is a few pushes from the previous one.
-    max_stroke : float
-        Travel after which a push without contact turns back, m.
-    contact_force_threshold : float
-        Marker-table contact force that counts as contact, N (the paper's "change of pressure").
-    dwell_time, settle_time, initial_settle_time : float
-        Pause at the end of the stroke, settling after each (re-)placement and after the return,
-        and the first settling of the grasp, s.
-    control_period : float
-        Period at which the lift set point is updated and contact is checked, s.
-    tilt_angles_deg : tuple of 3 floats
-        Gripper angles of Fig. 2(a), degrees (positive raises the fingertips).
-    edge_clearance : float
-        Horizontal distance from the grasp centre to the table edge, m. Longer than the short
-        end (``marker_length / 2 - grasp_offset`` plus the radius), so only the long end reaches
-        the table: a push turns the marker only where the long end points over the edge, and
-        the responses at +angle and at angle - 180 deg differ. At 2 cm both ends reach and the
-        lever is the edge distance for either, which makes the turn map nearly symmetric under
-        a half turn and the two ends indistinguishable.
-    grasp_offset : float
-        Distance along the marker from its centre to the grasp point, m; the long end is +z_M.
-        Held off-centre, the marker pointing up (+90) and pointing down (-90) press the same
-        strip into the pads but reach the table with different ends, so only the responses
-        to actions tell them apart (the ambiguity of Fig. 2(b)).
-    taxel_grid_shape : tuple of 2 ints
-        Taxel rows (along the pad's short side, z_G) and columns (long side, x_G).
-    label_noise_deg : float
-        Standard deviation of the Gaussian noise of the angle label, degrees.
-    initial_angle_range_deg : tuple of 2 floats
-        Range of the uniformly drawn initial marker angle relative to the gripper, degrees.
-    max_penetration : float
-        Largest tolerated penetration depth of any contact pair, m.
-    min_grip_fraction : float
-        Each pad's normal force must stay above this fraction of ``squeeze_force``.
-    """
-
-    seed: int = 0
-    time_step: float = 2e-3
-    squeeze_force: float = 3.0
-    push_effort_limit: float = 2.0
-    push_speed: float = 0.05
-    approach_clearance: float = 0.004
-    overshoot: float = 0.016
-    max_stroke: float = 0.02
-    contact_force_threshold: float = 0.05
-    dwell_time: float = 0.05
-    settle_time: float = 0.05
-    initial_settle_time: float = 0.2
-    control_period: float = 0.01
-    tilt_angles_deg: tuple = (-45.0, 0.0, 45.0)
-    edge_clearance: float = 0.035
-    grasp_offset: float = 0.04
-    taxel_grid_shape: tuple = (4, 6)
-    label_noise_deg: float = 1.0
-    initial_angle_range_deg: tuple = (-90.0, 90.0)
-    max_penetration: float = 0.003
-    min_grip_fraction: float = 0.2
-
-    def __post_init__(self):
-        is_int = isinstance(self.seed, int | np.integer) and not isinstance(self.seed, bool)
-        _check(is_int and self.seed >= 0, "seed", self.seed, "an int >= 0")
-        for name in (
-            "time_step",
-            "squeeze_force",
-            "push_effort_limit",
-            "push_speed",
-            "approach_clearance",
-            "overshoot",
-            "max_stroke",
-            "contact_force_threshold",
-            "control_period",
-            "edge_clearance",
-            "max_penetration",
-        ):
-            value = getattr(self, name)
-            _check(_is_real(value) and value > 0, name, value, "a finite number > 0")
-        for name in ("dwell_time", "settle_time", "initial_settle_time", "label_noise_deg"):
-            value = getattr(self, name)
-            _check(_is_real(value) and value >= 0, name, value, "a finite number >= 0")
-        _check(self.time_step <= 0.01, "time_step", self.time_step, "<= 0.01 s")
-        _check(
-            self.control_period >= self.time_step,
-            "control_period",
-            self.control_period,
-            f">= time_step={self.time_step}",
-        )
-        _check(self.overshoot < self.max_stroke, "overshoot", self.overshoot, "< max_stroke")
-        _check(0 <= self.grasp_offset < 0.05, "grasp_offset", self.grasp_offset, "in [0, 0.05) m")
-        _check(
-            0 < self.min_grip_fraction < 1, "min_grip_fraction", self.min_grip_fraction, "in (0, 1)"
-        )
-        self._check_tuples()
-
-    def _check_tuples(self):
-        tilts = self.tilt_angles_deg
-        _check(
-            len(tilts) == 3 and all(_is_real(a) and abs(a) <= 80 for a in tilts),
-            "tilt_angles_deg",
-            tilts,
-            "3 angles within +-80 degrees",
-        )
-        shape = self.taxel_grid_shape
-        _check(
-            len(shape) == 2 and all(isinstance(n, int) and n >= 2 for n in shape),
-            "taxel_grid_shape",
-            shape,
-            "2 ints >= 2 (rows, columns)",
-        )
-        low_high = self.initial_angle_range_deg
-        _check(
-            len(low_high) == 2
-            and all(_is_real(a) for a in low_high)
-            and low_high[0] <= low_high[1],
-            "initial_angle_range_deg",
-            low_high,
-            "(low, high) with low <= high, degrees",
-        )
-
-
-def _is_real(value):
-    real_types = int | float | np.integer | np.floating
-    return isinstance(value, real_types) and not isinstance(value, bool) and np.isfinite(value)
-
-
-def _check(condition, name, value, expected):
-    if not condition:
-        raise ValueError(f"InHandParams.{name}={value!r} must be {expected}")
 
 
 @dataclass
@@ -252,25 +109,20 @@ def build_inhand_world(params):
     InHandHandles
     """
     builder = DiagramBuilder()
-    plant_config = MultibodyPlantConfig(
-        time_step=params.time_step,
-        discrete_contact_approximation="sap",
-        contact_model="hydroelastic_with_fallback",
-    )
-    plant, scene_graph = AddMultibodyPlant(plant_config, builder)
+    plant, scene_graph = AddMultibodyPlant(params.plant, builder)
     parser = Parser(plant)
     gripper, marker, table = (
-        parser.AddModels(str(MODELS_DIR / f"inhand_{name}.sdf"))[0]
+        parser.AddModels(model_path(f"inhand_{name}.sdf"))[0]
         for name in ("gripper", "marker", "table")
     )
-    _set_relaxation_time(scene_graph, plant.get_source_id(), params.time_step)
+    _set_contact_properties(scene_graph, plant.get_source_id(), params)
     plant.Finalize()
 
-    for joint_name, gains in _CONTROLLER_GAINS.items():
-        plant.GetJointActuatorByName(joint_name, gripper).set_controller_gains(gains)
+    for joint_name, gains in params.gains.items():
+        plant.GetJointActuatorByName(joint_name, gripper).set_controller_gains(gains.drake())
     plant.GetJointActuatorByName("lift", gripper).set_effort_limit(params.push_effort_limit)
     desired_state_source = builder.AddNamedSystem(
-        "gripper_desired_state", ConstantVectorSource(np.zeros(2 * len(_ACTUATED_JOINTS)))
+        "gripper_desired_state", ConstantVectorSource(np.zeros(2 * len(ACTUATED_JOINTS)))
     )
     builder.Connect(
         desired_state_source.get_output_port(), plant.get_desired_state_input_port(gripper)
@@ -283,7 +135,7 @@ def build_inhand_world(params):
         applied_force_source.get_output_port(), plant.get_applied_generalized_force_input_port()
     )
     feedforward_source = builder.AddNamedSystem(
-        "gripper_feedforward", ConstantVectorSource(np.zeros(len(_ACTUATED_JOINTS)))
+        "gripper_feedforward", ConstantVectorSource(np.zeros(len(ACTUATED_JOINTS)))
     )
     builder.Connect(feedforward_source.get_output_port(), plant.get_actuation_input_port(gripper))
     diagram = builder.Build()
@@ -300,17 +152,33 @@ def build_inhand_world(params):
         desired_state_source=desired_state_source,
         applied_force_source=applied_force_source,
         pad_geometry_ids=tuple(_geometry_id(inspector, name) for name in _PAD_GEOMETRIES),
-        table_geometry_id=_geometry_id(inspector, "table::table_collision"),
-        marker_geometry_id=_geometry_id(inspector, "marker::marker_collision"),
+        table_geometry_id=_geometry_id(inspector, _TABLE_GEOMETRY),
+        marker_geometry_id=_geometry_id(inspector, _MARKER_GEOMETRY),
     )
 
 
-def _set_relaxation_time(scene_graph, source_id, relaxation_time):
-    """Set every proximity geometry's relaxation time to the time step (drake.md)."""
+def _set_contact_properties(scene_graph, source_id, params):
+    """Replace the model files' contact values by ``params.contact`` (moduli, friction, relaxation).
+
+    The relaxation time of every proximity geometry is the time step by default (drake.md).
+    """
+    contact = params.contact
+    pad = (contact.pad_hydroelastic_modulus, contact.pad_friction)
+    materials = {  # geometry -> (hydroelastic modulus or None if rigid, friction)
+        **dict.fromkeys(_PAD_GEOMETRIES, pad),
+        _MARKER_GEOMETRY: (None, contact.marker_friction),
+        _TABLE_GEOMETRY: (contact.table_hydroelastic_modulus, contact.table_friction),
+    }
     inspector = scene_graph.model_inspector()
     for geometry_id in inspector.GetAllGeometryIds(Role.kProximity):
         properties = ProximityProperties(inspector.GetProximityProperties(geometry_id))
-        properties.UpdateProperty("material", "relaxation_time", relaxation_time)
+        properties.UpdateProperty("material", "relaxation_time", params.relaxation_time)
+        modulus, friction = materials[inspector.GetName(geometry_id)]
+        if modulus is not None:
+            properties.UpdateProperty("hydroelastic", "hydroelastic_modulus", modulus)
+        properties.UpdateProperty(
+            "material", "coulomb_friction", CoulombFriction(friction, friction)
+        )
         scene_graph.AssignRole(source_id, geometry_id, properties, RoleAssign.kReplace)
 
 
@@ -439,14 +307,14 @@ class InHandWorld:
         self._root_context = self._simulator.get_mutable_context()
         self._plant_context = plant.GetMyMutableContextFromRoot(self._root_context)
         self._joints = {
-            name: plant.GetJointByName(name, gripper) for name in _ACTUATED_JOINTS + _FINGER_JOINTS
+            name: plant.GetJointByName(name, gripper) for name in ACTUATED_JOINTS + _FINGER_JOINTS
         }
         self._palm = plant.GetBodyByName("palm", gripper)
         self._fingers = tuple(
             plant.GetBodyByName(n, gripper) for n in ("left_finger", "right_finger")
         )
         self._marker_body = plant.GetBodyByName("marker", self.handles.marker)
-        self._set_point = np.zeros(len(_ACTUATED_JOINTS))
+        self._set_point = np.zeros(len(ACTUATED_JOINTS))
         self._simulator.Initialize()
         self.step_count = 0
         self.reset()
@@ -468,9 +336,9 @@ class InHandWorld:
         X_GM = RigidTransform(R_GM, R_GM @ np.array([0.0, 0.0, self.params.grasp_offset]))
         for joint_name, X_FP in zip(_FINGER_JOINTS, self._dimensions.X_FP, strict=True):
             inner_face = abs(X_FP.translation()[1]) - self._dimensions.pad_size[1] / 2
-            q_touch = inner_face - self._dimensions.marker_radius + _INITIAL_GAP
+            q_touch = inner_face - self._dimensions.marker_radius + self.params.initial_gap
             self._joints[joint_name].set_translation(self._plant_context, q_touch)
-        self._place_gripper(X_GM, _NEUTRAL_HEIGHT + self._dimensions.table_top_z, 0.0)
+        self._place_gripper(X_GM, self.params.neutral_height + self._dimensions.table_top_z, 0.0)
         self._run_guarded(lambda: self._hold(self.params.initial_settle_time))
         return self.observe()
 
@@ -719,9 +587,7 @@ class InHandWorld:
         self._check_finite()
 
     def _check_finite(self):
-        state = self.handles.plant.GetPositionsAndVelocities(self._plant_context)
-        if not np.all(np.isfinite(state)):
-            raise SimulationDiverged(self._where("the state has NaN or inf"))
+        check_finite_state(self.handles.plant, self._plant_context, self._where)
 
     # ------------------------------------------------------------ divergence checks
     def _where(self, reason):

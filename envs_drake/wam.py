@@ -32,8 +32,7 @@ Departures from the paper: depth only (no RGB); the encoders' stretch is the one
 (no depth-camera noise); the Kinect's 640 x 480 is rendered at 64 x 48 or 160 x 120.
 """
 
-from dataclasses import asdict, dataclass
-from pathlib import Path
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import (
@@ -46,7 +45,7 @@ from pydrake.geometry import (
 )
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.multibody.tree import MultibodyForces, PdControllerGains
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
@@ -54,6 +53,13 @@ from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
 from pydrake.systems.sensors import CameraInfo, RgbdSensor
 from pydrake.trajectories import PiecewisePolynomial
 
+from envs_drake.plumbing import (
+    SimulationDiverged,
+    check_finite_state,
+    is_count,
+    model_path,
+    params_metadata,
+)
 from envs_drake.wam_babbling import CableStretch, MotorBabbler
 from envs_drake.wam_params import (
     ACTUATOR_NAMES,
@@ -63,7 +69,6 @@ from envs_drake.wam_params import (
     POSITION_UPPER,
     VELOCITY_LIMITS,
     WamParams,
-    is_count,
 )
 
 __all__ = [
@@ -89,7 +94,6 @@ __all__ = [
     "storage_arrays",
 ]
 
-MODELS_DIR = Path(__file__).resolve().parent / "models"
 NO_RETURN = 0.0  # depth value of pixels without a return (too near or too far), Kinect style
 _RENDERER = "vtk"
 _SATURATION = 0.99  # |tau| at or above this fraction of the effort limit counts as saturated
@@ -101,10 +105,6 @@ _CHECK_POINTS = (
     ("wam_link_7", (0.0, 0.0, 0.15)),  # finger tips
 )
 _BASE_COLUMN = (0.17, 0.45)  # radius and height (m) of the keep-out column around joint 1
-
-
-class SimulationDiverged(RuntimeError):
-    """The simulation left the physically meaningful regime (NaN, blown limits, saturation)."""
 
 
 @dataclass
@@ -178,14 +178,11 @@ def build_wam_world(params):
     WamHandles
     """
     builder = DiagramBuilder()
-    plant_config = MultibodyPlantConfig(
-        time_step=params.time_step, discrete_contact_approximation="sap"
-    )
-    plant, scene_graph = AddMultibodyPlant(plant_config, builder)
+    plant, scene_graph = AddMultibodyPlant(params.plant, builder)
     scene_graph.AddRenderer(_RENDERER, MakeRenderEngineVtk(RenderEngineVtkParams()))
     parser = Parser(plant)
-    arm = parser.AddModels(str(MODELS_DIR / "wam_arm.urdf"))[0]
-    scene = parser.AddModels(str(MODELS_DIR / "wam_scene.sdf"))[0]
+    arm = parser.AddModels(model_path("wam_arm.urdf"))[0]
+    scene = parser.AddModels(model_path("wam_scene.sdf"))[0]
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base_link", arm))
     plant.Finalize()
 
@@ -486,9 +483,7 @@ class WamWorld:
         return f"WAM world diverged (seed={self.params.seed}, frame={self.frame}): {reason}"
 
     def _check_finite(self):
-        state = self.handles.plant.GetPositionsAndVelocities(self._plant_context)
-        if not np.all(np.isfinite(state)):
-            raise SimulationDiverged(self._where("the state has NaN or inf"))
+        check_finite_state(self.handles.plant, self._plant_context, self._where)
 
     def _check_state(self):
         params, q, v = self.params, self.joint_positions(), self.joint_velocities()
@@ -632,11 +627,3 @@ def storage_arrays(chunk):
     arrays = {name: value for name, value in chunk.items() if name != "observations"}
     arrays["depth_mm"] = depth_to_millimetres(chunk["observations"])
     return arrays
-
-
-def params_metadata(params):
-    """JSON-ready dict of ``params`` (tuples as lists) for a chunk's sidecar."""
-    return {
-        name: list(value) if isinstance(value, tuple) else value
-        for name, value in asdict(params).items()
-    }

@@ -1,12 +1,23 @@
-"""Parameters of the arm + depth camera world (paper 001, Sec. V) and the WAM's joint limits.
+"""Scenario of the arm + depth camera world (paper 001, Sec. V) and the WAM's joint limits.
 
-Kept apart from ``envs_drake.wam`` so that the parameters (and their validation) import
-without pydrake; every bad value fails when ``WamParams`` is created, naming the field.
+Kept apart from ``envs_drake.wam`` (the world) and ``wam_babbling``; every bad value fails
+when ``WamParams`` is created, naming the field (``envs_drake.plumbing``).
 """
 
-from dataclasses import dataclass
+from dataclasses import InitVar, dataclass
 
 import numpy as np
+from pydrake.multibody.plant import MultibodyPlantConfig
+
+from envs_drake.plumbing import (
+    Scenario,
+    as_tuples,
+    is_count,
+    is_real,
+    is_reals,
+    plant_config,
+    time_step_alias,
+)
 
 N_JOINTS = 7
 JOINT_NAMES = tuple(f"wam_joint_{i}" for i in range(1, N_JOINTS + 1))
@@ -15,26 +26,49 @@ ACTUATOR_NAMES = tuple(f"wam_motor_{i}" for i in range(1, N_JOINTS + 1))
 POSITION_LOWER = (-2.6, -2.0, -2.8, -0.9, -4.76, -1.6, -3.0)
 POSITION_UPPER = (2.6, 2.0, 2.8, 3.1, 1.24, 1.6, 3.0)
 VELOCITY_LIMITS = (2.0, 2.0, 2.5, 2.5, 3.0, 3.0, 3.0)  # rad/s, as in the URDF
+_TUPLE_FIELDS = (
+    "camera_position",
+    "camera_target",
+    "depth_range",
+    "kp",
+    "kd",
+    "velocity_limits",
+    "babbling_lower",
+    "babbling_upper",
+    "babbling_speed_fraction",
+    "stretch_stiffness",
+)
 
 
 def _vector(*values):
     return tuple(float(v) for v in values)
 
 
-@dataclass(frozen=True)
-class WamParams:
+def default_plant_config():
+    """The arm's plant: SAP (its implicit PD), 1/300 s steps; the arm has no collision geometry."""
+    return MultibodyPlantConfig(time_step=1.0 / 300.0, discrete_contact_approximation="sap")
+
+
+@time_step_alias
+@dataclass(frozen=True, eq=False)
+class WamParams(Scenario):
     """Parameters of the arm + depth camera world (paper 001, Sec. V; defaults from drake.md).
 
-    Per-joint fields are 7-tuples in joint order 1..7.
+    Per-joint fields are 7-tuples in joint order 1..7 (lists are stored as tuples).
 
     Parameters
     ----------
     seed : int
         Seed of the one Generator that draws babbling targets, speeds and stretch noise.
-    time_step : float
-        Discrete time step of the plant, s (SAP; <= half a frame). The default 1/300 s gives
-        10 steps per frame; against 1 ms steps it moves the joints by <= 2.5 mrad and the
-        encoder error by <= 0.03 mrad over a babbling trace, at twice the speed.
+    plant : MultibodyPlantConfig or mapping, optional
+        Config of the plant, built with ``AddMultibodyPlant``; a mapping overrides some fields of
+        :func:`default_plant_config` (see ``envs_drake.plumbing``). Its time step must be <=
+        half a frame. The default 1/300 s gives 10 steps per frame; against 1 ms steps it moves
+        the joints by <= 2.5 mrad and the encoder error by <= 0.03 mrad over a babbling trace,
+        at twice the speed.
+    time_step : float, optional
+        Keyword only: sets ``plant.time_step`` (the flat form of older configs). As an
+        attribute, ``params.time_step`` reads ``plant.time_step``.
     frame_rate : float
         Command and camera rate, Hz (the paper's 30 frames per second).
     image_width, image_height : int
@@ -73,7 +107,8 @@ class WamParams:
     """
 
     seed: int = 0
-    time_step: float = 1.0 / 300.0
+    plant: MultibodyPlantConfig | dict | None = None
+    time_step: InitVar[float | None] = None
     frame_rate: float = 30.0
     image_width: int = 64
     image_height: int = 48
@@ -96,38 +131,40 @@ class WamParams:
     max_velocity_factor: float = 3.0
     max_saturated_frames: int = 15
 
-    def __post_init__(self):
-        _check(is_count(self.seed, 0), "seed", self.seed, "an int >= 0")
-        for name in ("time_step", "frame_rate", "table_clearance", "joint_limit_margin"):
-            _check_positive(self, name)
-        for name in ("backlash_half_width", "torque_noise_fraction"):
-            value = getattr(self, name)
-            _check(_is_real(value) and value >= 0, name, value, "a finite number >= 0")
-        _check(
+    def __post_init__(self, time_step):
+        self._check(is_count(self.seed, 0), "seed", self.seed, "an int >= 0")
+        plant = plant_config("WamParams.plant", self.plant, default_plant_config(), time_step)
+        object.__setattr__(self, "plant", plant)
+        as_tuples(self, _TUPLE_FIELDS)
+        self._check_positive("frame_rate", "table_clearance", "joint_limit_margin")
+        self._check_non_negative("backlash_half_width", "torque_noise_fraction")
+        self._check(
             self.time_step <= 0.5 / self.frame_rate,
             "time_step",
             self.time_step,
             f"<= half a frame (0.5 / frame_rate = {0.5 / self.frame_rate:.4g} s)",
         )
         for name in ("image_width", "image_height"):
-            _check(
+            self._check(
                 is_count(getattr(self, name), 8, 1280), name, getattr(self, name), "in [8, 1280]"
             )
-        _check(
-            _is_real(self.fov_y_deg) and 10 <= self.fov_y_deg <= 120,
+        self._check(
+            is_real(self.fov_y_deg) and 10 <= self.fov_y_deg <= 120,
             "fov_y_deg",
             self.fov_y_deg,
             "in [10, 120] degrees",
         )
-        _check(is_count(self.warmup_frames, 0), "warmup_frames", self.warmup_frames, "an int >= 0")
-        _check(
+        self._check(
+            is_count(self.warmup_frames, 0), "warmup_frames", self.warmup_frames, "an int >= 0"
+        )
+        self._check(
             is_count(self.max_saturated_frames, 1),
             "max_saturated_frames",
             self.max_saturated_frames,
             "an int >= 1",
         )
-        _check(
-            _is_real(self.max_velocity_factor) and self.max_velocity_factor > 1,
+        self._check(
+            is_real(self.max_velocity_factor) and self.max_velocity_factor > 1,
             "max_velocity_factor",
             self.max_velocity_factor,
             "a finite number > 1",
@@ -137,19 +174,23 @@ class WamParams:
 
     def _check_camera(self):
         for name in ("camera_position", "camera_target"):
-            _check(_is_reals(getattr(self, name), 3), name, getattr(self, name), "3 finite numbers")
+            self._check(
+                is_reals(getattr(self, name), 3), name, getattr(self, name), "3 finite numbers"
+            )
         distance = np.linalg.norm(np.subtract(self.camera_target, self.camera_position))
-        _check(distance > 0.1, "camera_target", self.camera_target, "> 0.1 m from camera_position")
+        self._check(
+            distance > 0.1, "camera_target", self.camera_target, "> 0.1 m from camera_position"
+        )
         near_far = self.depth_range
-        _check(
-            _is_reals(near_far, 2) and 0 < near_far[0] < near_far[1],
+        self._check(
+            is_reals(near_far, 2) and 0 < near_far[0] < near_far[1],
             "depth_range",
             near_far,
             "(near, far) with 0 < near < far, m",
         )
         fraction = self.babbling_speed_fraction
-        _check(
-            _is_reals(fraction, 2) and 0 < fraction[0] <= fraction[1] <= 1,
+        self._check(
+            is_reals(fraction, 2) and 0 < fraction[0] <= fraction[1] <= 1,
             "babbling_speed_fraction",
             fraction,
             "(low, high) with 0 < low <= high <= 1",
@@ -158,12 +199,12 @@ class WamParams:
     def _check_joint_vectors(self):
         for name in ("kp", "kd", "stretch_stiffness"):
             value = getattr(self, name)
-            _check(
-                _is_reals(value, N_JOINTS) and min(value) > 0, name, value, "7 finite numbers > 0"
+            self._check(
+                is_reals(value, N_JOINTS) and min(value) > 0, name, value, "7 finite numbers > 0"
             )
         limits = self.velocity_limits
-        _check(
-            _is_reals(limits, N_JOINTS)
+        self._check(
+            is_reals(limits, N_JOINTS)
             and np.all((0 < np.array(limits)) & (np.array(limits) <= VELOCITY_LIMITS)),
             "velocity_limits",
             limits,
@@ -171,46 +212,18 @@ class WamParams:
         )
         for name in ("babbling_lower", "babbling_upper"):
             value = getattr(self, name)
-            inside = _is_reals(value, N_JOINTS) and np.all(
+            inside = is_reals(value, N_JOINTS) and np.all(
                 (np.array(POSITION_LOWER) <= value) & (np.asarray(value) <= POSITION_UPPER)
             )
-            _check(
+            self._check(
                 inside,
                 name,
                 value,
                 f"7 angles within the joint limits {POSITION_LOWER}..{POSITION_UPPER} rad",
             )
-        _check(
+        self._check(
             np.all(np.less(self.babbling_lower, self.babbling_upper)),
             "babbling_upper",
             self.babbling_upper,
             "> babbling_lower per joint",
         )
-
-
-def _is_real(value):
-    real_types = int | float | np.integer | np.floating
-    return isinstance(value, real_types) and not isinstance(value, bool) and np.isfinite(value)
-
-
-def _is_reals(values, length):
-    return (
-        isinstance(values, tuple | list | np.ndarray)
-        and len(values) == length
-        and all(_is_real(v) for v in values)
-    )
-
-
-def is_count(value, low, high=None):
-    is_int = isinstance(value, int | np.integer) and not isinstance(value, bool)
-    return is_int and value >= low and (high is None or value <= high)
-
-
-def _check_positive(params, name):
-    value = getattr(params, name)
-    _check(_is_real(value) and value > 0, name, value, "a finite number > 0")
-
-
-def _check(condition, name, value, expected):
-    if not condition:
-        raise ValueError(f"WamParams.{name}={value!r} must be {expected}")
