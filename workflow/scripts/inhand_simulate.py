@@ -4,7 +4,7 @@ A diverged simulation is logged with its seed and step and never saved: the
 chunk is simulated again from the next attempt's seed (at most three attempts).
 """
 
-from envs_drake.inhand import InHandParams, SimulationDiverged, simulate_episodes
+from envs_drake.inhand import InHandParams, SimulationDiverged, params_metadata, simulate_episodes
 from psrcore.data import save_trajectories
 from psrcore.utils import limit_blas_threads, log_to_file
 from psrcore.utils.retry import first_successful_seed
@@ -27,4 +27,6 @@ with limit_blas_threads(snakemake.threads):
     episodes, seed, attempt = first_successful_seed(
         simulate, snakemake.params.seed, SimulationDiverged, log=log
     )
-save_trajectories(snakemake.output.trace, episodes, metadata={"seed": seed, "attempt": attempt})
+params = params_metadata(InHandParams(seed=seed, **snakemake.params.world))
+metadata = {"seed": seed, "attempt": attempt, "params": params}
+save_trajectories(snakemake.output.trace, episodes, metadata=metadata)
