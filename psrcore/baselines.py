@@ -6,7 +6,11 @@
   ("1-NN", Fig. 6).
 
 Both are scikit-learn regressors (multi-output), so they clone, grid-search and
-pass ``sklearn.utils.estimator_checks.check_estimator``.
+pass ``sklearn.utils.estimator_checks.check_estimator``. They also implement the model
+protocol of :mod:`psrcore.base` with a trivial state (an empty array): ``fit`` accepts a
+Trajectory or a list of them (``y=None``: actions -> observations, discrete actions one-hot
+encoded), ``update`` returns the empty state and ``predict(state, action)`` is the
+regression of that action. With one argument ``predict(X)`` is scikit-learn's.
 """
 
 import numbers
@@ -17,6 +21,9 @@ from sklearn.metrics import pairwise_distances_argmin
 from sklearn.metrics.pairwise import euclidean_distances
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from psrcore.base import SequenceModel, check_on_invalid
+from psrcore.data import Trajectory, as_trajectory_list
+from psrcore.exceptions import InvalidStateError, UnseenActionError
 from psrcore.kernels import subsample_median_bandwidth
 
 __all__ = ["KernelRegression", "NearestNeighbor"]
@@ -24,7 +31,18 @@ __all__ = ["KernelRegression", "NearestNeighbor"]
 _CHUNK_ELEMENTS = 2**24  # test rows x training rows per block of the kernel matrix
 
 
-class _Regressor(RegressorMixin, BaseEstimator):
+_EMPTY_STATE = np.empty(0)
+
+
+def _is_trajectories(X):
+    if isinstance(X, Trajectory):
+        return True
+    return isinstance(X, list | tuple) and len(X) > 0 and isinstance(X[0], Trajectory)
+
+
+class _Regressor(SequenceModel, RegressorMixin, BaseEstimator):
+    """A history-free regressor of observations on actions, in the model protocol."""
+
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
         tags.target_tags.multi_output = True
@@ -32,6 +50,15 @@ class _Regressor(RegressorMixin, BaseEstimator):
         return tags
 
     def _fit_data(self, X, y):
+        """Training pairs from ``(X, y)`` or, with ``y=None``, from trajectories."""
+        self.n_actions_ = None
+        if y is None and _is_trajectories(X):
+            trajectories = as_trajectory_list(X)
+            actions = np.concatenate([t.actions for t in trajectories])
+            if trajectories[0].discrete_actions:
+                self.n_actions_ = int(actions.max()) + 1
+                actions = np.eye(self.n_actions_)[actions]
+            X, y = actions, np.concatenate([t.observations for t in trajectories])
         X, y = validate_data(self, X, y, dtype=np.float64, multi_output=True, y_numeric=True)
         self._y_1d = y.ndim == 1
         self.X_train_ = X
@@ -40,6 +67,90 @@ class _Regressor(RegressorMixin, BaseEstimator):
 
     def _output(self, predictions):
         return predictions[:, 0] if self._y_1d else predictions
+
+    def predict(self, X, action=None):
+        """scikit-learn's ``predict(X)``, or the protocol's ``predict(state, action)``.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features), or the (empty) state
+            Inputs; with ``action`` given, the protocol state.
+        action : int or ndarray of shape (n_features,), optional
+            One action (an index if fitted on discrete actions).
+
+        Returns
+        -------
+        ndarray of shape (n_samples[, n_outputs]), or of shape (n_outputs,) for one action
+        """
+        if action is None:
+            return self._regress(X)
+        return super().predict(X, action)
+
+    # ------------------------------------------------------------ model protocol
+    def initial_state(self):
+        """The trivial state: an empty array (the prediction ignores the history)."""
+        check_is_fitted(self, "X_train_")
+        return _EMPTY_STATE.copy()
+
+    def _check_state(self, state):
+        state = np.asarray(state, dtype=np.float64)
+        if state.shape != (0,):
+            raise InvalidStateError(f"state must be the empty array, got shape {state.shape}")
+        return state
+
+    def _unseen(self, actions):
+        """Mask of action indices outside the training range (False for action vectors)."""
+        check_is_fitted(self, "X_train_")
+        actions = np.asarray(actions)
+        if self.n_actions_ is None:
+            return np.zeros(len(actions), dtype=bool)
+        return (actions < 0) | (actions >= self.n_actions_)
+
+    def _inputs(self, actions):
+        """Regression inputs of a sequence of actions (one-hot if fitted on indices)."""
+        unseen = self._unseen(actions)
+        if unseen.any():
+            bad = np.asarray(actions)[unseen][0]
+            raise UnseenActionError(f"action={bad} must be in [0, {self.n_actions_})")
+        return actions if self.n_actions_ is None else np.eye(self.n_actions_)[actions]
+
+    def _propagate(self, state, action):
+        """The prior is the regression input of ``action``."""
+        return self._inputs(np.asarray(action)[None])[0]
+
+    def _predict_from_prior(self, prior):
+        return np.atleast_1d(self._regress(prior[None])[0])
+
+    def _condition(self, prior, observation):
+        return _EMPTY_STATE.copy()
+
+    def _marginalise(self, prior):
+        return _EMPTY_STATE.copy()
+
+    def filter_predict(self, trajectory, *, state=None, on_invalid="raise", return_restarts=False):
+        """Predictions of every step at once: one regression of the actions (no history).
+
+        With ``on_invalid="restart"`` the steps of unseen actions restart (NaN rows).
+        """
+        restart = check_on_invalid(on_invalid)
+        if state is not None:
+            self._check_state(state)
+        actions = trajectory.actions
+        unseen = self._unseen(actions)
+        if not restart:
+            self._inputs(actions[unseen])  # raises on the first unseen action
+        predictions = np.full((len(trajectory), self.y_train_.shape[1]), np.nan)
+        if not unseen.all():
+            predictions[~unseen] = self._regress(self._inputs(actions[~unseen])).reshape(
+                (~unseen).sum(), -1
+            )
+        result = (predictions, self.initial_state())
+        return (*result, unseen) if return_restarts else result
+
+    def predict_sequence(self, state, actions):
+        """Predictions from actions alone: one regression of the actions."""
+        self._check_state(state)
+        return self._regress(self._inputs(actions)).reshape(len(actions), -1)
 
 
 class KernelRegression(_Regressor):
@@ -77,8 +188,8 @@ class KernelRegression(_Regressor):
         tags.regressor_tags.poor_score = True
         return tags
 
-    def fit(self, X, y):
-        """Store the training pairs and set the bandwidth."""
+    def fit(self, X, y=None):
+        """Store the training pairs (``X, y``, or trajectories) and set the bandwidth."""
         bandwidth = self.bandwidth
         if isinstance(bandwidth, str):
             if bandwidth != "median":
@@ -98,7 +209,7 @@ class KernelRegression(_Regressor):
             self.bandwidth_ = subsample_median_bandwidth(X, random_state=self.random_state)
         return self
 
-    def predict(self, X):
+    def _regress(self, X):
         """Kernel-weighted average of the training outputs, shape (n_samples[, n_outputs])."""
         check_is_fitted(self, "X_train_")
         X = validate_data(self, X, dtype=np.float64, reset=False)
@@ -122,12 +233,12 @@ class NearestNeighbor(_Regressor):
     y_train_ : ndarray of shape (n_samples, n_outputs)
     """
 
-    def fit(self, X, y):
-        """Store the training pairs."""
+    def fit(self, X, y=None):
+        """Store the training pairs (``X, y``, or trajectories with ``y=None``)."""
         self._fit_data(X, y)
         return self
 
-    def predict(self, X):
+    def _regress(self, X):
         """Output of the nearest training input (Euclidean), shape (n_samples[, n_outputs])."""
         check_is_fitted(self, "X_train_")
         X = validate_data(self, X, dtype=np.float64, reset=False)

@@ -72,7 +72,9 @@ from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 from threadpoolctl import ThreadpoolController
 
-from psrcore.data import Trajectory, as_trajectory_list
+from psrcore.base import SequenceModel, check_on_invalid
+from psrcore.data import as_trajectory_list
+from psrcore.exceptions import InvalidStateError, UnseenActionError
 from psrcore.kernels import GaussianKernel, incomplete_cholesky, subsample_median_bandwidth
 from psrcore.utils import make_rng
 from psrcore.utils.validation import check_int
@@ -122,13 +124,19 @@ def positive_weights(weights, fallback):
     """Clip ``weights`` at zero and normalise to sum 1; ``fallback`` if they vanish.
 
     Vanishing means no positive mass, or less than 1e-12 of the absolute mass
-    (see the module docstring).
+    (see the module docstring). Rows of a 2-D ``weights`` are treated separately,
+    each falling back to its row of ``fallback`` (broadcast).
     """
     positive = np.maximum(weights, 0.0)
-    total = positive.sum()
-    if not np.isfinite(total) or total <= _VANISHING * np.abs(weights).sum() or total <= 0:
-        return fallback
-    return positive / total
+    total = positive.sum(axis=-1, keepdims=True)
+    vanished = (
+        ~np.isfinite(total)
+        | (total <= _VANISHING * np.abs(weights).sum(axis=-1, keepdims=True))
+        | (total <= 0)
+    )
+    if weights.ndim == 1:
+        return fallback if vanished[0] else positive / total
+    return np.where(vanished, fallback, positive / np.where(vanished, 1.0, total))
 
 
 # ------------------------------------------------------------------ data preparation
@@ -177,9 +185,16 @@ class _Pivots:
         self.norms = np.einsum("ij,ij->i", rows, rows, dtype=np.float64)
 
     def kernel(self, point):
-        """exp(-||p_j - x||^2 / 2) for every pivot p_j: one matrix-vector product."""
+        """exp(-||p_j - x||^2 / 2) for every pivot p_j: one matrix-vector product.
+
+        ``point`` of shape (n_features,), or (n_features, n_points) for a block of
+        columns, one per point.
+        """
         cross = self.rows @ point.astype(self.rows.dtype, copy=False)
-        squared = self.norms + point @ point - 2.0 * cross
+        if point.ndim == 1:
+            squared = self.norms + point @ point - 2.0 * cross
+        else:
+            squared = self.norms[:, None] + np.einsum("ij,ij->j", point, point) - 2.0 * cross
         return np.exp(-0.5 * np.maximum(squared, 0.0))
 
 
@@ -210,7 +225,7 @@ def _conjugate_gradient(matvec, rhs, tol=1e-10, max_iter=1000):
     return solution
 
 
-class HSEPSR(BaseEstimator):
+class HSEPSR(SequenceModel, BaseEstimator):
     """Hilbert space embedding of a predictive state representation (paper 001).
 
     Parameters
@@ -437,28 +452,33 @@ class HSEPSR(BaseEstimator):
         check_is_fitted(self, "initial_state_")
         return self.initial_state_.copy()
 
+    def _step_context(self):
+        return _one_blas_thread()
+
     def _check_state(self, state):
         if not hasattr(self, "initial_state_"):
             check_is_fitted(self, "initial_state_")
         state = np.asarray(state, dtype=np.float64)
         if state.shape != (self.rank_,) or not np.isfinite(state).all():
-            raise ValueError(f"state must be a finite vector of shape ({self.rank_},)")
+            raise InvalidStateError(f"state must be a finite vector of shape ({self.rank_},)")
         return state
 
-    def _scaled_action(self, action):
+    def _action_vector(self, action):
         if self.discrete_actions_:
             if isinstance(action, bool) or not isinstance(action, numbers.Integral | np.integer):
                 raise TypeError(f"action={action!r} must be an integer index")
             if not 0 <= action < self.n_actions_:
-                raise ValueError(f"action={action} must be in [0, {self.n_actions_})")
-            vector = np.eye(self.n_actions_)[int(action)]
-        else:
-            vector = np.asarray(action, dtype=np.float64)
-            if vector.shape != (self.n_action_features_,) or not np.isfinite(vector).all():
-                raise ValueError(
-                    f"action must be a finite vector of shape ({self.n_action_features_},)"
-                )
-        return (vector - self._action_center) / self.bandwidth_action_
+                raise UnseenActionError(f"action={action} must be in [0, {self.n_actions_})")
+            return np.eye(self.n_actions_)[int(action)]
+        vector = np.asarray(action, dtype=np.float64)
+        if vector.shape != (self.n_action_features_,) or not np.isfinite(vector).all():
+            raise ValueError(
+                f"action must be a finite vector of shape ({self.n_action_features_},)"
+            )
+        return vector
+
+    def _scaled_action(self, action):
+        return (self._action_vector(action) - self._action_center) / self.bandwidth_action_
 
     def _scaled_observation(self, observation):
         vector = np.asarray(observation, dtype=np.float64)
@@ -466,133 +486,101 @@ class HSEPSR(BaseEstimator):
             raise ValueError(f"observation must be a finite vector of shape ({self.n_features_},)")
         return (vector - self._observation_center) / self.bandwidth_observation_
 
-    def _predictive_weights(self, state, action):
+    def _propagate(self, state, action):
         """Eqs. 18-19: the state extended and conditioned on ``action`` (masses m^a)."""
         extended = positive_weights(self._transition @ state, self.initial_state_)  # eq. 18
         kernel = self._action_pivots.kernel(self._scaled_action(action))
         gamma = self._action_operator @ kernel
         return positive_weights(extended * gamma, extended)  # eq. 19
 
-    def _predict_from(self, weights, mode):
+    def _predict_from_prior(self, prior, mode="expected"):
+        """Eq. 21 from the masses m^a of ``prior``, in ``mode`` "expected" or "map"."""
         if mode == "expected":  # eq. 21: weighted average of training observations
-            return (self._expected_operator @ weights.astype(self._dtype)).astype(np.float64)
+            return (self._expected_operator @ prior.astype(self._dtype)).astype(np.float64)
+        if mode != "map":
+            raise ValueError(f"mode={mode!r} must be one of {MODES}")
         # MAP over the training observations: argmax_j <mu_O|h,a, phi(o_j)>, reading
         # only the rows of clusters with weight (the support is typically < half)
-        support = np.flatnonzero(weights)
-        if 2 * len(support) > len(weights):
-            scores = weights.astype(np.float32) @ self._map_scores
+        support = np.flatnonzero(prior)
+        if 2 * len(support) > len(prior):
+            scores = prior.astype(np.float32) @ self._map_scores
         else:
-            scores = weights[support].astype(np.float32) @ self._map_scores[support]
+            scores = prior[support].astype(np.float32) @ self._map_scores[support]
         best = self._map_rows[int(np.argmax(scores))]
         return np.asarray(self._map_observations[best], dtype=np.float64)
 
-    def predict(self, state, action, mode="expected"):
-        """Observation that follows ``action`` from ``state`` (eq. 21, §V-B.3).
-
-        Parameters
-        ----------
-        state : ndarray of shape (rank_,)
-        action : int or ndarray of shape (n_action_features,)
-        mode : {"expected", "map"}, default="expected"
-            The weighted average of training observations, or the most probable
-            training observation.
-
-        Returns
-        -------
-        ndarray of shape (n_features,)
-        """
-        if mode not in MODES:
-            raise ValueError(f"mode={mode!r} must be one of {MODES}")
-        with _one_blas_thread():
-            weights = self._predictive_weights(self._check_state(state), action)
-            return self._predict_from(weights, mode)
-
-    def _kernel_bayes_rule(self, weights, observation):
-        """Eq. 20 on the support of ``weights`` in the symmetric form (module docstring)."""
+    def _condition(self, prior, observation):
+        """Eq. 20 on the support of ``prior`` in the symmetric form (module docstring)."""
         kernel = self._observation_pivots.kernel(self._scaled_observation(observation))
         kbar = self._observation_operator @ kernel
-        support = np.flatnonzero(weights)
-        if 2 * len(support) > len(weights):  # copying the sub-Gram would cost more
+        support = np.flatnonzero(prior)
+        if 2 * len(support) > len(prior):  # copying the sub-Gram would cost more
             support = slice(None)
             gram = self._observation_gram
         else:
             gram = self._observation_gram[np.ix_(support, support)]
-        root = np.sqrt(weights[support])
+        root = np.sqrt(prior[support])
         mu = self._observation_mu
         # (D Gbar D + mu_O I) y = D kbar, m^ao = D y
         solution = _conjugate_gradient(
             lambda v: root * (gram @ (root * v)) + mu * v, root * kbar[support]
         )
-        posterior = np.zeros_like(weights)
+        posterior = np.zeros_like(prior)
         posterior[support] = root * solution
-        return positive_weights(posterior, weights)
+        return positive_weights(posterior, prior)
 
-    def update(self, state, action, observation):
-        """State after taking ``action`` and receiving ``observation`` (eqs. 18-20)."""
-        with _one_blas_thread():
-            weights = self._predictive_weights(self._check_state(state), action)
-            return self._kernel_bayes_rule(weights, observation)
+    def _marginalise(self, prior):
+        """With no observation the action-conditioned masses are the next state (§VI-B)."""
+        return prior
 
-    def predict_sequence(self, state, actions, mode="expected"):
-        """Long-range predictions from actions only (paper 001, §VI-B).
+    def filter_many(self, trajectories, *, on_invalid="raise", return_restarts=False):
+        """:meth:`filter` of every trajectory, eqs. 18-19 batched over the sequences.
 
-        Each step conditions on its action (eqs. 18-19) and, with no observation
-        to condition on, keeps the action-conditioned weights as the next state
-        (the observation marginalised out).
-
-        Returns
-        -------
-        ndarray of shape (n_actions, n_features)
-        """
-        if mode not in MODES:
-            raise ValueError(f"mode={mode!r} must be one of {MODES}")
-        state = self._check_state(state)
-        predictions = np.empty((len(actions), self.n_features_))
-        with _one_blas_thread():
-            for step, action in enumerate(actions):
-                state = self._predictive_weights(state, action)
-                predictions[step] = self._predict_from(state, mode)
-        return predictions
-
-    def filter(self, trajectory, state=None):
-        """States after each step ``(a_t, o_t)`` of ``trajectory`` (eqs. 18-20).
+        All sequences advance one step at a time: eq. 18 is one (rank_, rank_) x
+        (rank_, n_sequences) product and eq. 19 one kernel block of the actions against
+        the pivots; eq. 20 (a conjugate-gradient solve on each state's support) runs per
+        sequence. The result equals per-sequence :meth:`filter` up to round-off in those
+        products (the tests bound the difference by 1e-9).
 
         Returns
         -------
-        ndarray of shape (n_steps, rank_)
+        states : list of ndarray of shape (n_steps_i, rank_)
+        restarted : list of ndarray of bool of shape (n_steps_i,)
+            Only if ``return_restarts``.
         """
-        if not isinstance(trajectory, Trajectory):
-            raise TypeError("trajectory must be a Trajectory")
-        state = self.initial_state() if state is None else self._check_state(state)
-        states = np.empty((len(trajectory), self.rank_))
-        steps = zip(trajectory.actions, trajectory.observations, strict=True)
-        with _one_blas_thread():
-            for step, (action, observation) in enumerate(steps):
-                state = self._kernel_bayes_rule(
-                    self._predictive_weights(state, action), observation
+        trajectories = as_trajectory_list(trajectories)
+        restart = check_on_invalid(on_invalid)
+        lengths = np.array([len(t) for t in trajectories])
+        states = [np.empty((n, self.rank_)) for n in lengths]
+        restarts = [np.zeros(n, dtype=bool) for n in lengths]
+        current = np.tile(self.initial_state(), (len(trajectories), 1))
+        with self._step_context():
+            for t in range(lengths.max()):
+                active = np.flatnonzero(lengths > t)
+                priors, unseen = self._propagate_many(
+                    current[active], [trajectories[i].actions[t] for i in active], restart
                 )
-                states[step] = state
-        return states
+                for row, index in enumerate(active):
+                    if unseen[row]:
+                        current[index], restarts[index][t] = self.initial_state_, True
+                    else:
+                        observation = trajectories[index].observations[t]
+                        current[index] = self._condition(priors[row], observation)
+                    states[index][t] = current[index]
+        return (states, restarts) if return_restarts else states
 
-    def filter_predict(self, trajectory, mode="expected", state=None):
-        """One-step predictions along ``trajectory``: row t predicts o_t from a_t and o_<t.
-
-        Returns
-        -------
-        predictions : ndarray of shape (n_steps, n_features)
-        state : ndarray of shape (rank_,)
-            The state after the last step.
-        """
-        if mode not in MODES:
-            raise ValueError(f"mode={mode!r} must be one of {MODES}")
-        if not isinstance(trajectory, Trajectory):
-            raise TypeError("trajectory must be a Trajectory")
-        state = self.initial_state() if state is None else self._check_state(state)
-        predictions = np.empty((len(trajectory), self.n_features_))
-        steps = zip(trajectory.actions, trajectory.observations, strict=True)
-        with _one_blas_thread():
-            for step, (action, observation) in enumerate(steps):
-                weights = self._predictive_weights(state, action)
-                predictions[step] = self._predict_from(weights, mode)
-                state = self._kernel_bayes_rule(weights, observation)
-        return predictions, state
+    def _propagate_many(self, states, actions, restart):
+        """Eqs. 18-19 for a batch of states and actions; also the unseen-action mask."""
+        extended = positive_weights(states @ self._transition.T, self.initial_state_)  # eq. 18
+        vectors, unseen = [], np.zeros(len(actions), dtype=bool)
+        for row, action in enumerate(actions):
+            try:
+                vectors.append(self._action_vector(action))
+            except UnseenActionError:
+                if not restart:
+                    raise
+                unseen[row] = True
+                vectors.append(self._action_center)
+        scaled = (np.array(vectors) - self._action_center) / self.bandwidth_action_
+        gamma = self._action_pivots.kernel(scaled.T).T @ self._action_operator.T
+        return positive_weights(extended * gamma, extended), unseen  # eq. 19

@@ -23,7 +23,9 @@ import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
+from psrcore.base import SequenceModel, check_on_invalid
 from psrcore.data import as_trajectory_list, suffix_windows
+from psrcore.exceptions import InvalidStateError, UnseenActionError, UnseenObservationError
 from psrcore.features import RBFFeatures, StringKernelFeatures, Symbolizer, gaussian_kernel
 from psrcore.features.rbf import resolve_bandwidth
 from psrcore.utils.validation import check_int
@@ -37,7 +39,20 @@ def _check_choice(name, value, choices):
         raise ValueError(f"{name}={value!r} must be one of {choices}")
 
 
-class TPSR(BaseEstimator):
+def _padded(trajectories):
+    """Actions and observations of ``trajectories`` stacked, zero-padded to the longest."""
+    n_steps = max(len(t) for t in trajectories)
+    arrays = []
+    for name in ("actions", "observations"):
+        first = getattr(trajectories[0], name)
+        padded = np.zeros((len(trajectories), n_steps, *first.shape[1:]), dtype=first.dtype)
+        for row, trajectory in enumerate(trajectories):
+            padded[row, : len(trajectory)] = getattr(trajectory, name)
+        arrays.append(padded)
+    return arrays
+
+
+class TPSR(SequenceModel, BaseEstimator):
     """Transformed PSR learned with Alg. 1 of paper 000.
 
     Parameters
@@ -264,7 +279,9 @@ class TPSR(BaseEstimator):
         Z = kernel.sum(axis=1, keepdims=True)
         if np.any(Z <= 0):
             bad = np.asarray(observations)[np.flatnonzero(Z[:, 0] <= 0)[0]]
-            raise ValueError(f"observation {bad!r} has zero kernel weight on every centre")
+            raise UnseenObservationError(
+                f"observation {bad!r} has zero kernel weight on every centre"
+            )
         return kernel / Z
 
     def _fit_operators(self, windows, phi_H, phi_T):
@@ -292,48 +309,106 @@ class TPSR(BaseEstimator):
     def _normaliser(self, b):
         value = float(self.b_inf_ @ b)
         if not value > 0:
-            raise ValueError(f"normaliser b_inf @ b = {value:.3g} must be > 0")
+            raise InvalidStateError(f"normaliser b_inf @ b = {value:.3g} must be > 0")
         return value
 
     def _check_action(self, action):
         if not 0 <= action < self.n_actions_ or self.action_counts_[action] == 0:
-            raise ValueError(f"action {action} was never seen in training")
+            raise UnseenActionError(f"action {action} was never seen in training")
 
-    def update(self, b, action, observation):
-        """State after taking ``action`` and receiving ``observation`` (eqs. 15-16)."""
+    def _check_state(self, b):
         if not hasattr(self, "B_ao_"):
             check_is_fitted(self, "B_ao_")
         b = np.asarray(b, dtype=float)
         if b.shape != (self.rank_,) or not np.isfinite(b).all():
-            raise ValueError(f"state must be a finite vector of shape ({self.rank_},)")
-        self._check_action(int(action))
+            raise InvalidStateError(f"state must be a finite vector of shape ({self.rank_},)")
+        return b
+
+    def _propagate(self, b, action):
+        """B_{a o_i} b for every observation centre o_i, shape (n_centres, rank_)."""
+        action = int(action)
+        self._check_action(action)
+        return self.B_ao_[action] @ b
+
+    def _condition(self, prior, observation):
+        """Eqs. 15-16 from the prior: sum_i K(o, o_i)/Z B_{a o_i} b, normalised."""
         observation = np.asarray(observation)
         if observation.dtype.kind == "f" and not np.isfinite(observation).all():
             raise ValueError("observation must be finite (found NaN or inf)")
-        weights = self.observation_weights(observation[None])[0]
-        rank = self.rank_
-        B = (weights @ self.B_ao_[int(action)].reshape(len(weights), -1)).reshape(rank, rank)
-        b_next = B @ b  # eq. 16 applied to b
+        b_next = self.observation_weights(observation[None])[0] @ prior  # eq. 16 applied to b
         return b_next / self._normaliser(b_next)  # eq. 15
 
-    def filter(self, trajectory):
-        """States after each step of ``trajectory``, shape (n_steps, rank_)."""
-        b = self.initial_state()
-        states = np.empty((len(trajectory), self.rank_))
-        for t, (action, observation) in enumerate(
-            zip(trajectory.actions, trajectory.observations, strict=True)
-        ):
-            b = self.update(b, action, observation)
-            states[t] = b
-        return states
+    def _marginalise(self, prior):
+        """The state after the action alone: sum_i B_{a o_i} b, normalised (eq. 15)."""
+        b_next = prior.sum(axis=0)
+        return b_next / self._normaliser(b_next)
+
+    def _distribution(self, prior):
+        """P(o_i | a, b) = b_inf^T B_{a o_i} b, clipped at 0 and normalised."""
+        scores = np.clip(prior @ self.b_inf_, 0.0, None)
+        total = scores.sum()
+        if not total > 0:
+            raise InvalidStateError("no observation centre has positive probability")
+        return scores / total
+
+    def _predict_from_prior(self, prior):
+        """Expected observation vector: P(o_i | a, b) times the centre vectors.
+
+        For discrete observations the vectors are one-hot, so the expectation is the
+        probability of each symbol.
+        """
+        return self._distribution(prior) @ self._center_vectors
+
+    @property
+    def _center_vectors(self):
+        return self._observation_vectors(self.observation_centers_)
 
     def observation_distribution(self, b, action):
         """P(o_i | a, b) over the observation centres: b_inf^T B_{a o_i} b, normalised."""
         check_is_fitted(self, "B_ao_")
-        self._check_action(int(action))
-        scores = self.B_ao_[int(action)] @ np.asarray(b, dtype=float) @ self.b_inf_
-        scores = np.clip(scores, 0.0, None)
-        total = scores.sum()
-        if not total > 0:
-            raise ValueError(f"no observation has positive probability after action {action}")
-        return scores / total
+        return self._distribution(self.propagate(b, action))
+
+    def filter_many(self, trajectories, *, on_invalid="raise", return_restarts=False):
+        """:meth:`filter` of every trajectory, all advancing one step at a time (eqs. 15-16).
+
+        The states of the active sequences (those at least t + 1 steps long) are one
+        (n_sequences, rank_) matrix and each step is one einsum over the batch. The result
+        equals per-sequence :meth:`filter` up to round-off in the products (the tests bound
+        the difference by 1e-9 relative), except where a normaliser within round-off of 0
+        decides a restart differently.
+
+        Returns
+        -------
+        states : list of ndarray of shape (n_steps_i, rank_)
+        restarted : list of ndarray of bool of shape (n_steps_i,)
+            Only if ``return_restarts``.
+        """
+        trajectories = as_trajectory_list(trajectories)
+        restart = check_on_invalid(on_invalid)
+        b_start = self.initial_state()
+        lengths = np.array([len(t) for t in trajectories])
+        actions, observations = _padded(trajectories)
+        states = np.zeros((len(trajectories), lengths.max(), self.rank_))
+        restarts = np.zeros(states.shape[:2], dtype=bool)
+        b = np.tile(b_start, (len(trajectories), 1))
+        for t in range(lengths.max()):
+            active = np.flatnonzero(lengths > t)
+            action = actions[active, t]
+            unseen = (action >= self.n_actions_) | (
+                self.action_counts_[np.minimum(action, self.n_actions_ - 1)] == 0
+            )
+            if unseen.any() and not restart:
+                self._check_action(int(action[unseen][0]))
+            weights = self.observation_weights(observations[active, t])  # (n, l)
+            B = np.einsum("nl,nlpq->npq", weights, self.B_ao_[np.where(unseen, 0, action)])
+            b_next = np.einsum("npq,nq->np", B, b[active])  # eq. 16
+            norms = b_next @ self.b_inf_
+            failed = unseen | ~(norms > 0)
+            if failed.any() and not restart:
+                self._normaliser(b_next[np.flatnonzero(failed)[0]])
+            b_next /= np.where(failed, 1.0, norms)[:, None]  # eq. 15
+            b[active] = np.where(failed[:, None], b_start, b_next)
+            states[active, t], restarts[active, t] = b[active], failed
+        states = [states[i, :n] for i, n in enumerate(lengths)]
+        restarts = [restarts[i, :n] for i, n in enumerate(lengths)]
+        return (states, restarts) if return_restarts else states

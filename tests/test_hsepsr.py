@@ -151,10 +151,10 @@ def test_predict_sequence_uses_actions_only(fitted):
 def test_vanishing_weights_fall_back_instead_of_nan(fitted):
     model, _, test = fitted
     state = model.update(model.initial_state(), test.actions[0], test.observations[0])
-    conditioned = model._predictive_weights(state, test.actions[1])
+    conditioned = model.propagate(state, test.actions[1])
     # an action unlike any training action: every kernel weight underflows to 0
     extended = positive_weights(model._transition @ state, model.initial_state_)  # eq. 18
-    np.testing.assert_allclose(model._predictive_weights(state, np.array([1e6])), extended)
+    np.testing.assert_allclose(model.propagate(state, np.array([1e6])), extended)
     assert np.isfinite(model.predict(state, np.array([1e6]))).all()
     # an observation unlike any training one leaves the action-conditioned state
     np.testing.assert_allclose(model.update(state, test.actions[1], np.array([1e6])), conditioned)

@@ -1,0 +1,277 @@
+"""The one protocol of sequence models (``ARCHITECTURE.md``, "Two extension points").
+
+A model maps a history of ``(action, observation)`` pairs to a state and predicts the
+observation that follows an action. Each step is split as in filterpy's Kalman filter
+(``predict`` then ``update``)::
+
+    prior = model.propagate(state, action)         # the state carried through the action
+    o_hat = model.predict_from_prior(prior)        # expected next observation
+    state = model.condition(prior, observation)    # the state after the observation
+
+and the rest is built on those three once, in :class:`SequenceModel`:
+
+==============================================  ===========================================
+``fit(trajectories)``                           Trajectory or list of Trajectory; ``self``
+``initial_state()``                             ndarray, the state before any step
+``update(state, action, observation)``          ``condition(propagate(state, action), o)``
+``predict(state, action, **options)``           ``predict_from_prior(propagate(state, a))``
+``filter(trajectory)``                          (n_steps, n_state) states after each step
+``filter_many(trajectories)``                   list of those, batched over sequences
+``filter_predict(trajectory, **options)``       row t predicts o_t from a_t and o_<t
+``predict_sequence(state, actions, **options)`` predictions from actions alone
+==============================================  ===========================================
+
+Models with discrete observations or observation centres also give
+``observation_distribution(state, action)``. Failures are typed
+(:mod:`psrcore.exceptions`). ``on_invalid="restart"`` (in ``update``, ``filter``,
+``filter_many`` and ``filter_predict``) restarts from ``initial_state()`` on
+:class:`~psrcore.exceptions.InvalidStateError` or
+:class:`~psrcore.exceptions.UnseenActionError` and only on those; a restarted step's state
+is the initial state (the step's observation is not used). ``return_restarts=True`` adds a
+boolean per step (``update``: one bool) saying whether the step restarted.
+
+Subclasses implement the hooks ``initial_state``, ``_propagate``,
+``_predict_from_prior``, ``_condition``, ``_marginalise`` and ``_check_state``, and may
+override ``_step_context`` (a context entered around every public call and loop) and the
+loops with faster equivalents.
+"""
+
+import contextlib
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+from psrcore.data import Trajectory, as_trajectory_list
+from psrcore.exceptions import InvalidStateError, UnseenActionError
+
+__all__ = ["ON_INVALID", "RESTARTABLE", "SequenceModel", "check_on_invalid"]
+
+ON_INVALID = ("raise", "restart")
+RESTARTABLE = (InvalidStateError, UnseenActionError)
+
+
+def check_on_invalid(on_invalid):
+    """Raise unless ``on_invalid`` is "raise" or "restart"; True for "restart"."""
+    if on_invalid not in ON_INVALID:
+        raise ValueError(f"on_invalid={on_invalid!r} must be one of {ON_INVALID}")
+    return on_invalid == "restart"
+
+
+def _check_trajectory(trajectory):
+    if not isinstance(trajectory, Trajectory):
+        raise TypeError(f"trajectory must be a Trajectory, got {type(trajectory).__name__}")
+    return trajectory
+
+
+def _with_restarts(result, restarts, return_restarts):
+    return (result, restarts) if return_restarts else result
+
+
+class SequenceModel(ABC):
+    """Mixin implementing the generic loops of the model protocol on four hooks.
+
+    Hooks
+    -----
+    ``initial_state()``
+        The state before any step.
+    ``_check_state(state)``
+        The state as a float array; raises InvalidStateError if malformed.
+    ``_propagate(state, action)``
+        The prior: the state carried through ``action``, before its observation.
+    ``_predict_from_prior(prior, **options)``
+        The expected observation under ``prior``.
+    ``_condition(prior, observation)``
+        The state after ``observation``.
+    ``_marginalise(prior)``
+        The state after the step with its observation unknown (``predict_sequence``).
+    """
+
+    @abstractmethod
+    def initial_state(self):
+        """The state before any step."""
+
+    @abstractmethod
+    def _check_state(self, state):
+        """``state`` as a float array; InvalidStateError if it has the wrong shape or NaN."""
+
+    @abstractmethod
+    def _propagate(self, state, action):
+        """The prior of the step that takes ``action`` from ``state``."""
+
+    @abstractmethod
+    def _predict_from_prior(self, prior, **options):
+        """The expected observation under ``prior``."""
+
+    @abstractmethod
+    def _condition(self, prior, observation):
+        """The state after receiving ``observation``."""
+
+    @abstractmethod
+    def _marginalise(self, prior):
+        """The state after the step when its observation is not known."""
+
+    def _step_context(self):
+        """Context around each public call and loop (e.g. a BLAS thread limit)."""
+        return contextlib.nullcontext()
+
+    # ------------------------------------------------------------ one step
+    def propagate(self, state, action):
+        """The prior of the step that takes ``action`` from ``state`` (before its observation)."""
+        with self._step_context():
+            return self._propagate(self._check_state(state), action)
+
+    def predict_from_prior(self, prior, **options):
+        """Expected observation under ``prior`` (from :meth:`propagate`)."""
+        with self._step_context():
+            return self._predict_from_prior(prior, **options)
+
+    def condition(self, prior, observation):
+        """State after receiving ``observation`` in the step of ``prior``."""
+        with self._step_context():
+            return self._condition(prior, observation)
+
+    def predict(self, state, action, **options):
+        """Expected observation after taking ``action`` from ``state``."""
+        with self._step_context():
+            prior = self._propagate(self._check_state(state), action)
+            return self._predict_from_prior(prior, **options)
+
+    def _step(self, state, action, observation, restart):
+        """(next state, restarted); a restartable failure raises unless ``restart``."""
+        try:
+            return self._condition(self._propagate(state, action), observation), False
+        except RESTARTABLE:
+            if not restart:
+                raise
+            return self.initial_state(), True
+
+    def update(self, state, action, observation, on_invalid="raise", return_restart=False):
+        """State after taking ``action`` and receiving ``observation``.
+
+        Parameters
+        ----------
+        state : ndarray
+        action, observation
+            One step of a :class:`~psrcore.data.Trajectory`.
+        on_invalid : {"raise", "restart"}, default="raise"
+            On InvalidStateError or UnseenActionError, raise, or return the initial state.
+        return_restart : bool, default=False
+            Also return whether the step restarted.
+
+        Returns
+        -------
+        state : ndarray
+        restarted : bool
+            Only if ``return_restart``.
+        """
+        restart = check_on_invalid(on_invalid)
+        with self._step_context():
+            try:
+                state = self._check_state(state)
+            except InvalidStateError:
+                if not restart:
+                    raise
+                state, restarted = self.initial_state(), True
+            else:
+                state, restarted = self._step(state, action, observation, restart)
+        return (state, restarted) if return_restart else state
+
+    # ------------------------------------------------------------ sequences
+    def _start(self, state):
+        return self.initial_state() if state is None else self._check_state(state)
+
+    def filter(self, trajectory, *, state=None, on_invalid="raise", return_restarts=False):
+        """States after each step ``(a_t, o_t)`` of ``trajectory``.
+
+        Parameters
+        ----------
+        trajectory : Trajectory
+        state : ndarray, optional
+            Start state; default :meth:`initial_state`.
+        on_invalid : {"raise", "restart"}, default="raise"
+        return_restarts : bool, default=False
+
+        Returns
+        -------
+        states : ndarray of shape (n_steps, n_state)
+        restarted : ndarray of bool of shape (n_steps,)
+            Only if ``return_restarts``: the steps that restarted.
+        """
+        trajectory = _check_trajectory(trajectory)
+        restart = check_on_invalid(on_invalid)
+        with self._step_context():
+            state = self._start(state)
+            states = np.empty((len(trajectory), len(state)))
+            restarts = np.zeros(len(trajectory), dtype=bool)
+            steps = zip(trajectory.actions, trajectory.observations, strict=True)
+            for t, (action, observation) in enumerate(steps):
+                state, restarts[t] = self._step(state, action, observation, restart)
+                states[t] = state
+        return _with_restarts(states, restarts, return_restarts)
+
+    def filter_many(self, trajectories, *, on_invalid="raise", return_restarts=False):
+        """:meth:`filter` of every trajectory from the initial state; models batch it.
+
+        Returns
+        -------
+        states : list of ndarray of shape (n_steps_i, n_state)
+        restarted : list of ndarray of bool of shape (n_steps_i,)
+            Only if ``return_restarts``.
+        """
+        results = [
+            self.filter(t, on_invalid=on_invalid, return_restarts=True)
+            for t in as_trajectory_list(trajectories)
+        ]
+        states, restarts = [r[0] for r in results], [r[1] for r in results]
+        return _with_restarts(states, restarts, return_restarts)
+
+    def filter_predict(
+        self, trajectory, *, state=None, on_invalid="raise", return_restarts=False, **options
+    ):
+        """One-step predictions along ``trajectory``: row t predicts o_t from a_t and o_<t.
+
+        Each step predicts from the prior of ``a_t`` and then conditions it on ``o_t``. A
+        step that restarts because its action cannot be propagated has a NaN row.
+
+        Returns
+        -------
+        predictions : ndarray of shape (n_steps, n_features)
+        state : ndarray
+            The state after the last step.
+        restarted : ndarray of bool of shape (n_steps,)
+            Only if ``return_restarts``.
+        """
+        trajectory = _check_trajectory(trajectory)
+        restart = check_on_invalid(on_invalid)
+        rows, restarts = [None] * len(trajectory), np.zeros(len(trajectory), dtype=bool)
+        with self._step_context():
+            state = self._start(state)
+            steps = zip(trajectory.actions, trajectory.observations, strict=True)
+            for t, (action, observation) in enumerate(steps):
+                try:
+                    prior = self._propagate(state, action)
+                    rows[t] = self._predict_from_prior(prior, **options)
+                    state = self._condition(prior, observation)
+                except RESTARTABLE:
+                    if not restart:
+                        raise
+                    state, restarts[t] = self.initial_state(), True
+        width = max((np.size(row) for row in rows if row is not None), default=0)
+        predictions = np.array([np.full(width, np.nan) if r is None else r for r in rows])
+        return (predictions, state, restarts) if return_restarts else (predictions, state)
+
+    def predict_sequence(self, state, actions, **options):
+        """Predictions from actions alone: each step's observation is marginalised out.
+
+        Returns
+        -------
+        ndarray of shape (n_actions, n_features)
+        """
+        predictions = []
+        with self._step_context():
+            state = self._check_state(state)
+            for action in actions:
+                prior = self._propagate(state, action)
+                predictions.append(self._predict_from_prior(prior, **options))
+                state = self._marginalise(prior)
+        return np.array(predictions)

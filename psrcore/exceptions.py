@@ -1,0 +1,27 @@
+"""Typed failures of the model protocol (:mod:`psrcore.base`); all are ValueError subclasses.
+
+Callers branch on the class, never on an error message's text. ``on_invalid="restart"``
+(:class:`psrcore.base.SequenceModel`) restarts a filter from the initial state on
+:class:`InvalidStateError` and :class:`UnseenActionError`, and only on those: a restart
+cannot mend an observation the model gives no weight (:class:`UnseenObservationError`) nor a
+malformed argument.
+"""
+
+__all__ = ["InvalidStateError", "UnseenActionError", "UnseenObservationError"]
+
+
+class InvalidStateError(ValueError):
+    """A state the model cannot continue from.
+
+    A state of the wrong shape or with NaN/inf entries, or one that gives the observed event
+    no positive probability (TPSR: the normaliser ``b_inf @ b`` of paper 000, eq. 15, is
+    not > 0).
+    """
+
+
+class UnseenActionError(ValueError):
+    """An action the model never saw in training (no operator or kernel weight for it)."""
+
+
+class UnseenObservationError(ValueError):
+    """An observation with zero kernel weight on every observation centre."""
