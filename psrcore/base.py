@@ -18,6 +18,7 @@ and the rest is built on those three once, in :class:`SequenceModel`:
 ``filter(trajectory)``                          (n_steps, n_state) states after each step
 ``filter_many(trajectories)``                   list of those, batched over sequences
 ``filter_predict(trajectory, **options)``       row t predicts o_t from a_t and o_<t
+``filter_predictors(trajectory, predictors)``   the same for several option sets at once
 ``predict_sequence(state, actions, **options)`` predictions from actions alone
 ==============================================  ===========================================
 
@@ -61,6 +62,12 @@ def _check_trajectory(trajectory):
     if not isinstance(trajectory, Trajectory):
         raise TypeError(f"trajectory must be a Trajectory, got {type(trajectory).__name__}")
     return trajectory
+
+
+def _stack_rows(rows):
+    """Stack prediction rows; a missing row (a restarted step) becomes NaN."""
+    width = max((np.size(row) for row in rows if row is not None), default=0)
+    return np.array([np.full(width, np.nan) if row is None else row for row in rows])
 
 
 def _with_restarts(result, restarts, return_restarts):
@@ -230,8 +237,9 @@ class SequenceModel(ABC):
     ):
         """One-step predictions along ``trajectory``: row t predicts o_t from a_t and o_<t.
 
-        Each step predicts from the prior of ``a_t`` and then conditions it on ``o_t``. A
-        step that restarts because its action cannot be propagated has a NaN row.
+        Each step predicts from the prior of ``a_t`` (``predict_from_prior(prior,
+        **options)``) and then conditions it on ``o_t``. A step that restarts because its
+        action cannot be propagated has a NaN row.
 
         Returns
         -------
@@ -241,23 +249,55 @@ class SequenceModel(ABC):
         restarted : ndarray of bool of shape (n_steps,)
             Only if ``return_restarts``.
         """
+        predictions, *rest = self.filter_predictors(
+            trajectory,
+            {None: options},
+            state=state,
+            on_invalid=on_invalid,
+            return_restarts=return_restarts,
+        )
+        return (predictions[None], *rest)
+
+    def filter_predictors(
+        self, trajectory, predictors, *, state=None, on_invalid="raise", return_restarts=False
+    ):
+        """:meth:`filter_predict` for several predict options from one prior per step.
+
+        Parameters
+        ----------
+        trajectory : Trajectory
+        predictors : dict of name to dict
+            Keyword options of :meth:`predict_from_prior` per predictor (e.g.
+            ``{"expected": {"mode": "expected"}, "map": {"mode": "map"}}``).
+        state, on_invalid, return_restarts
+            As in :meth:`filter`.
+
+        Returns
+        -------
+        predictions : dict of name to ndarray of shape (n_steps, n_features)
+        state : ndarray
+            The state after the last step.
+        restarted : ndarray of bool of shape (n_steps,)
+            Only if ``return_restarts``.
+        """
         trajectory = _check_trajectory(trajectory)
         restart = check_on_invalid(on_invalid)
-        rows, restarts = [None] * len(trajectory), np.zeros(len(trajectory), dtype=bool)
+        rows = {name: [None] * len(trajectory) for name in predictors}
+        restarts = np.zeros(len(trajectory), dtype=bool)
         with self._step_context():
             state = self._start(state)
             steps = zip(trajectory.actions, trajectory.observations, strict=True)
             for t, (action, observation) in enumerate(steps):
                 try:
                     prior = self._propagate(state, action)
-                    rows[t] = self._predict_from_prior(prior, **options)
+                    for name, options in predictors.items():
+                        rows[name][t] = self._predict_from_prior(prior, **options)
                     state = self._condition(prior, observation)
                 except RESTARTABLE:
                     if not restart:
                         raise
                     state, restarts[t] = self.initial_state(), True
-        width = max((np.size(row) for row in rows if row is not None), default=0)
-        predictions = np.array([np.full(width, np.nan) if r is None else r for r in rows])
+        predictions = {name: _stack_rows(values) for name, values in rows.items()}
         return (predictions, state, restarts) if return_restarts else (predictions, state)
 
     def predict_sequence(self, state, actions, **options):

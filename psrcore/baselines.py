@@ -127,10 +127,13 @@ class _Regressor(SequenceModel, RegressorMixin, BaseEstimator):
     def _marginalise(self, prior):
         return _EMPTY_STATE.copy()
 
-    def filter_predict(self, trajectory, *, state=None, on_invalid="raise", return_restarts=False):
+    def filter_predictors(
+        self, trajectory, predictors, *, state=None, on_invalid="raise", return_restarts=False
+    ):
         """Predictions of every step at once: one regression of the actions (no history).
 
-        With ``on_invalid="restart"`` the steps of unseen actions restart (NaN rows).
+        Every predictor gets the same predictions (there are no predict options). With
+        ``on_invalid="restart"`` the steps of unseen actions restart (NaN rows).
         """
         restart = check_on_invalid(on_invalid)
         if state is not None:
@@ -141,10 +144,9 @@ class _Regressor(SequenceModel, RegressorMixin, BaseEstimator):
             self._inputs(actions[unseen])  # raises on the first unseen action
         predictions = np.full((len(trajectory), self.y_train_.shape[1]), np.nan)
         if not unseen.all():
-            predictions[~unseen] = self._regress(self._inputs(actions[~unseen])).reshape(
-                (~unseen).sum(), -1
-            )
-        result = (predictions, self.initial_state())
+            seen = self._regress(self._inputs(actions[~unseen]))
+            predictions[~unseen] = seen.reshape(len(seen), -1)
+        result = ({name: predictions for name in predictors}, self.initial_state())
         return (*result, unseen) if return_restarts else result
 
     def predict_sequence(self, state, actions):

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from pomdp import RandomPOMDP
 
+from psrcore.exceptions import UnseenObservationError
 from psrcore.experiments.inhand import (
     PAPER_GOALS,
     Goal,
@@ -12,7 +13,6 @@ from psrcore.experiments.inhand import (
     filtering_table,
     fit_model_and_space,
     goal_summary,
-    robust_update,
     summarise_goals,
     training_prefix,
 )
@@ -104,17 +104,21 @@ def test_closed_loop_execution(fitted):
     assert summary["success"].sum() >= 1
 
 
-def test_robust_update_restarts_on_a_failed_normaliser_or_an_unseen_action(fitted):
+def test_restarting_update_on_a_failed_normaliser_or_an_unseen_action(fitted):
     _, model, _ = fitted
     b = model.initial_state()
-    state, restarted = robust_update(model, -b, 0, 0)  # b_inf @ (B (-b)) < 0
+
+    def update(state, action, observation):
+        return model.update(state, action, observation, on_invalid="restart", return_restart=True)
+
+    state, restarted = update(-b, 0, 0)  # b_inf @ (B (-b)) < 0
     assert restarted and np.allclose(state, b)
-    state, restarted = robust_update(model, b, 0, 0)
+    state, restarted = update(b, 0, 0)
     assert not restarted and state @ model.b_inf_ == pytest.approx(1.0)
-    state, restarted = robust_update(model, b, 5, 0)  # action 5 is not in the training data
+    state, restarted = update(b, 5, 0)  # action 5 is not in the training data
     assert restarted and np.allclose(state, b)
-    with pytest.raises(ValueError):
-        robust_update(model, b[:-1], 0, 0)  # any other error still stops
+    with pytest.raises(UnseenObservationError):
+        update(b, 0, 9)  # any other error still stops: no centre carries observation 9
 
 
 def test_goal_summary_counts_seeds_reaching_at_least_three_goals():

@@ -92,15 +92,11 @@ def test_a_baseline_that_predicts_the_truth_scores_zero(chunks):
     assert np.all(errors["nn"]["filtering"] == 0) and np.all(errors["nn"]["prediction"] == 0)
 
 
-class _Zeros:
-    def predict(self, actions):
-        return np.zeros((len(actions), N_PIXELS))
-
-
 def test_baseline_errors_are_the_frames_mean_square_in_mm2(chunks):
     tests = chunks[1:]
     starts = np.array([[0, 3], [1, 7]])
-    errors = evaluate("kernel_regression", _Zeros(), tests, starts, **STEPS)
+    zeros = NearestNeighbor().fit(tests[0].actions, np.zeros((120, N_PIXELS)))
+    errors = evaluate("kernel_regression", zeros, tests, starts, **STEPS)
     frame = [(t.observations.astype(float) ** 2).mean(axis=1) * MM2_PER_M2 for t in tests]
     np.testing.assert_allclose(errors["kernel_regression"]["filtering"][1], frame[1][7:13])
     np.testing.assert_allclose(errors["kernel_regression"]["prediction"][0], frame[0][7:12])
@@ -115,6 +111,22 @@ def test_filter_both_modes_matches_filter_predict(model, chunks):
         np.testing.assert_allclose(state, reference_state)
     _, stationary = filter_both_modes(model, chunks[2], 3, burn_in=0)
     np.testing.assert_array_equal(stationary, model.initial_state())
+
+
+def test_filter_both_modes_equals_the_per_step_predict_and_update(model, chunks):
+    """One prior per step for both modes and the update == two predicts and an update."""
+    trajectory, n_steps, burn_in = chunks[2], 12, 5
+    predictions, burn_state = filter_both_modes(model, trajectory, n_steps, burn_in)
+    state = model.initial_state()
+    for step in range(n_steps):
+        action, observation = trajectory.actions[step], trajectory.observations[step]
+        for mode in ("expected", "map"):
+            np.testing.assert_array_equal(
+                predictions[mode][step], model.predict(state, action, mode=mode)
+            )
+        state = model.update(state, action, observation)
+        if step + 1 == burn_in:
+            np.testing.assert_array_equal(burn_state, state)
 
 
 def test_hsepsr_tables_have_the_right_shapes(model, chunks):

@@ -78,47 +78,23 @@ def fit_model_and_space(train, model_params, space_params):
     return model, space
 
 
-def robust_update(model, b, action, observation):
-    """Eq. 15-16 update that restarts from b_star when the model cannot update.
-
-    Returns ``(b, restarted)``. Spectral estimates can give an observed event a
-    non-positive probability, and a short training set may lack an action; the
-    experiment then re-initialises the filter (and counts it) instead of
-    stopping, while ``TPSR.update`` itself raises.
-    """
-    try:
-        return model.update(b, action, observation), False
-    except ValueError as error:
-        if "normaliser" not in str(error) and "never seen in training" not in str(error):
-            raise
-        return model.initial_state(), True
-
-
-def robust_filter(model, trajectory):
-    """States after each step with :func:`robust_update`; also the restart flags."""
-    b = model.initial_state()
-    states = np.empty((len(trajectory), model.rank_))
-    restarts = np.zeros(len(trajectory), dtype=bool)
-    for t, (action, observation) in enumerate(
-        zip(trajectory.actions, trajectory.observations, strict=True)
-    ):
-        b, restarts[t] = robust_update(model, b, action, observation)
-        states[t] = b
-    return states, restarts
-
-
 def filtering_table(model, space, tests):
     """Label of the nearest embedded state vs ground truth after every step (§V-B, Fig. 4).
 
     Returns one row per held-out sequence and step with ``true_label``,
-    ``embedded_label``, ``abs_error``, ``axis_error`` and ``restarted`` (see
-    :func:`robust_update`). ``axis_error`` is the error of the marker's axis, i.e. modulo
-    180 degrees: the pressure moments of a pen and of the same pen turned end over end are
-    the same (Fig. 2(b)), so it separates tracking the axis from telling the ends apart.
+    ``embedded_label``, ``abs_error``, ``axis_error`` and ``restarted``: spectral estimates
+    can give an observed event a non-positive probability, and a short training set may
+    lack an action; the filter then restarts from b_star (``on_invalid="restart"`` of
+    :mod:`psrcore.base`) and the step is flagged. ``axis_error`` is the error of the marker's
+    axis, i.e. modulo 180 degrees: the pressure moments of a pen and of the same pen turned
+    end over end are the same (Fig. 2(b)), so it separates tracking the axis from telling
+    the ends apart.
     """
     tables = []
-    for sequence, trajectory in enumerate(tests):
-        states, restarts = robust_filter(model, trajectory)
+    all_states, all_restarts = model.filter_many(tests, on_invalid="restart", return_restarts=True)
+    for sequence, (trajectory, states, restarts) in enumerate(
+        zip(tests, all_states, all_restarts, strict=True)
+    ):
         tables.append(
             pd.DataFrame(
                 {
@@ -170,7 +146,9 @@ def execute_goals(
         for step in range(1, max_steps + 1):
             action = space.policy(b)
             observation, label = world.step(action)
-            b, restarted = robust_update(model, b, action, observation)
+            b, restarted = model.update(
+                b, action, observation, on_invalid="restart", return_restart=True
+            )
             reached = bool(goal(label))
             rows.append(
                 (goal_index, goal.name, step, action, float(label), reached, restarted, held)

@@ -51,12 +51,15 @@ __all__ = [
 ]
 
 EXPERIMENT = "wam"
-# the predictors each method contributes to the tables (method column of the tidy rows)
-METHODS = {
-    "hsepsr": ("hsepsr_expected", "hsepsr_map"),
-    "kernel_regression": ("kernel_regression",),
-    "nn": ("nn",),
+# the predictors each method contributes to the tables (method column of the tidy rows) and
+# their options of the model protocol's predict (psrcore.base)
+PREDICTORS = {
+    "hsepsr": {"hsepsr_expected": {"mode": "expected"}, "hsepsr_map": {"mode": "map"}},
+    "kernel_regression": {"kernel_regression": {}},
+    "nn": {"nn": {}},
 }
+METHODS = {method: tuple(predictors) for method, predictors in PREDICTORS.items()}
+HSEPSR_MODES = {"expected": {"mode": "expected"}, "map": {"mode": "map"}}
 PHASES = ("filtering", "prediction")
 MM2_PER_M2 = 1e6
 _LOG = logging.getLogger(__name__)
@@ -135,11 +138,9 @@ def fit_method(method, train, rank, model_params, seed):
         return HSEPSR(rank=rank, random_state=seed, **model_params).fit(train)
     if method not in METHODS:
         raise ValueError(f"method={method!r} must be one of {sorted(METHODS)}")
-    actions = np.concatenate([t.actions for t in train])
-    observations = np.concatenate([t.observations for t in train])
     if method == "kernel_regression":
-        return KernelRegression(random_state=seed).fit(actions, observations)
-    return NearestNeighbor().fit(actions, observations)
+        return KernelRegression(random_state=seed).fit(train)
+    return NearestNeighbor().fit(train)
 
 
 def _squared_error(predictions, truth):
@@ -148,76 +149,54 @@ def _squared_error(predictions, truth):
     return (difference**2).mean(axis=-1) * MM2_PER_M2
 
 
-def filter_both_modes(model, trajectory, n_steps, burn_in=0):
-    """Filter ``n_steps`` steps from the stationary state, predicting in both modes.
+def filter_both_modes(model, trajectory, n_steps, burn_in=0, predictors=HSEPSR_MODES):
+    """Filter ``n_steps`` steps from the initial state, predicting with every predictor.
 
     Row t of each prediction array is the one-step prediction of ``o_t`` from ``a_t`` and
-    ``o_<t`` (eq. 21 after eqs. 18-19); the state is then updated with ``o_t`` (eq. 20).
+    ``o_<t``; the state is then updated with ``o_t``. Each step computes one prior (HSE-PSR:
+    eqs. 18-19) for all predictors (HSE-PSR's two modes of eq. 21) and the update (eq. 20):
+    :meth:`~psrcore.base.SequenceModel.filter_predictors`, over the first ``burn_in`` steps
+    and then the rest.
+
+    Parameters
+    ----------
+    model : fitted model of the protocol (:mod:`psrcore.base`)
+    trajectory : Trajectory
+    n_steps, burn_in : int
+    predictors : dict of name to dict, default both HSE-PSR modes
+        Predict options per predictor.
 
     Returns
     -------
-    predictions : dict of {"expected", "map"} to ndarray of shape (n_steps, n_features)
-    state : ndarray of shape (model.rank_,)
-        The state after ``burn_in`` steps (<= ``n_steps``); 0 gives the stationary state.
+    predictions : dict of name to ndarray of shape (n_steps, n_features)
+    state : ndarray
+        The state after ``burn_in`` steps (<= ``n_steps``); 0 gives the initial state.
     """
-    state = model.initial_state()
-    burn_state = state
-    predictions = {mode: np.empty((n_steps, model.n_features_)) for mode in ("expected", "map")}
-    for step in range(n_steps):
-        action, observation = trajectory.actions[step], trajectory.observations[step]
-        for mode, rows in predictions.items():
-            rows[step] = model.predict(state, action, mode=mode)
-        state = model.update(state, action, observation)
-        if step + 1 == burn_in:
-            burn_state = state
-    return predictions, burn_state
-
-
-def _evaluate_hsepsr(model, tests, starts, filter_steps, burn_in, predict_steps):
-    errors = {name: {phase: [] for phase in PHASES} for name in METHODS["hsepsr"]}
-    for chunk, offset in starts:
-        test = tests[chunk]
-        window = slice(offset, offset + window_length(filter_steps, burn_in, predict_steps))
-        piece = Trajectory(test.actions[window], test.observations[window])
-        n_filter = max(filter_steps, burn_in)
-        predictions, state = filter_both_modes(model, piece, n_filter, burn_in)
-        future = slice(burn_in, burn_in + predict_steps)
-        for mode, name in zip(("expected", "map"), METHODS["hsepsr"], strict=True):
-            truth = piece.observations[:filter_steps]
-            errors[name]["filtering"].append(
-                _squared_error(predictions[mode][:filter_steps], truth)
-            )
-            long_range = model.predict_sequence(state, piece.actions[future], mode=mode)
-            errors[name]["prediction"].append(
-                _squared_error(long_range, piece.observations[future])
-            )
-    return {name: {p: np.array(e) for p, e in phases.items()} for name, phases in errors.items()}
-
-
-def _evaluate_regressor(name, model, tests, starts, filter_steps, burn_in, predict_steps):
-    # history-free: one error per held-out frame, then gathered at the windows' steps
-    frame_errors = [_squared_error(model.predict(t.actions), t.observations) for t in tests]
-    chunk, offset = starts[:, 0], starts[:, 1]
-    gathered = np.empty((len(starts), max(filter_steps, burn_in + predict_steps)))
-    for index in np.unique(chunk):
-        rows = chunk == index
-        frames = offset[rows, None] + np.arange(gathered.shape[1])
-        gathered[rows] = frame_errors[index][frames]
-    return {
-        name: {
-            "filtering": gathered[:, :filter_steps],
-            "prediction": gathered[:, burn_in : burn_in + predict_steps],
-        }
-    }
+    state, parts = model.initial_state(), []
+    for start, stop in ((0, burn_in), (burn_in, n_steps)):
+        if stop > start:
+            steps = slice(start, stop)
+            piece = Trajectory(trajectory.actions[steps], trajectory.observations[steps])
+            predictions, end = model.filter_predictors(piece, predictors, state=state)
+            parts.append(predictions)
+            if stop == burn_in:  # the second part continues from, and keeps, this state
+                state = end
+    return {name: np.concatenate([p[name] for p in parts]) for name in predictors}, state
 
 
 def evaluate(method, model, tests, starts, filter_steps, burn_in, predict_steps):
     """Per start point and step: one-step filtering and long-range MSE (Figs. 5A, 5B, 6).
 
+    Every method goes through the model protocol (:mod:`psrcore.base`): from the initial
+    state (eq. 17 for HSE-PSR), :func:`filter_both_modes` over ``max(filter_steps,
+    burn_in)`` steps, then ``predict_sequence`` of ``predict_steps`` actions from the state
+    after ``burn_in`` steps. The history-free baselines answer each of those with one
+    regression of the actions.
+
     Parameters
     ----------
     method : {"hsepsr", "kernel_regression", "nn"}
-    model : fitted HSEPSR or regressor (actions -> observations)
+    model : fitted model of the protocol
     tests : list of Trajectory
         Held-out chunks.
     starts : ndarray of shape (n_starts, 2)
@@ -231,11 +210,26 @@ def evaluate(method, model, tests, starts, filter_steps, burn_in, predict_steps)
         (``predict_steps`` columns).
     """
     starts = np.asarray(starts, dtype=np.int64).reshape(-1, 2)
-    if method == "hsepsr":
-        return _evaluate_hsepsr(model, tests, starts, filter_steps, burn_in, predict_steps)
-    return _evaluate_regressor(
-        METHODS[method][0], model, tests, starts, filter_steps, burn_in, predict_steps
-    )
+    predictors = PREDICTORS[method]
+    errors = {name: {phase: [] for phase in PHASES} for name in predictors}
+    length = window_length(filter_steps, burn_in, predict_steps)
+    future = slice(burn_in, burn_in + predict_steps)
+    for chunk, offset in starts:
+        window = slice(offset, offset + length)
+        piece = Trajectory(tests[chunk].actions[window], tests[chunk].observations[window])
+        predictions, state = filter_both_modes(
+            model, piece, max(filter_steps, burn_in), burn_in, predictors
+        )
+        truth = piece.observations[:filter_steps]
+        for name, options in predictors.items():
+            errors[name]["filtering"].append(
+                _squared_error(predictions[name][:filter_steps], truth)
+            )
+            long_range = model.predict_sequence(state, piece.actions[future], **options)
+            errors[name]["prediction"].append(
+                _squared_error(long_range, piece.observations[future])
+            )
+    return {name: {p: np.array(e) for p, e in phases.items()} for name, phases in errors.items()}
 
 
 def error_table(errors, starts, point):

@@ -3,7 +3,6 @@
 import numpy as np
 
 from psrcore.data import load_trajectories
-from psrcore.experiments.inhand import robust_filter
 from psrcore.experiments.srl import (
     aligned_states,
     history_inputs,
@@ -32,7 +31,7 @@ def inhand_filter(fit):
     }
     model = TPSR(**model_params).fit(fit)
     window = model_params["window"]
-    return (lambda t: robust_filter(model, t)[0]), window, 6
+    return (lambda t: model.filter(t, on_invalid="restart")), window, 6
 
 
 def wam_filter(fit):
