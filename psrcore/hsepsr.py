@@ -228,6 +228,13 @@ def _conjugate_gradient(matvec, rhs, tol=1e-10, max_iter=1000):
 class HSEPSR(SequenceModel, BaseEstimator):
     """Hilbert space embedding of a predictive state representation (paper 001).
 
+    A model of the protocol of :mod:`psrcore.base`, split as filterpy splits a Kalman
+    step: ``prior = propagate(state, action)`` is eqs. 18-19 (the masses m^a),
+    ``predict_from_prior(prior, mode)`` is eq. 21 in ``mode`` "expected" (the weighted
+    average of training observations) or "map" (the most probable training observation),
+    and ``condition(prior, observation)`` is eq. 20; ``update`` and ``predict(state,
+    action, mode=...)`` compose them. ``filter_many`` batches eqs. 18-19 over sequences.
+
     Parameters
     ----------
     rank : int, default=1000

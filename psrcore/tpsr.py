@@ -12,7 +12,9 @@ Learning (Alg. 1, eqs. 12-14) from windows of the suffix algorithm:
   (eq. 14) for every action ``a`` and observation kernel centre ``o``.
 
 Filtering (eqs. 15-16): ``B_t = sum_i K(o_t, o_i)/Z_t B_{a_t o_i}`` and
-``b <- B_t b / (b_inf^T B_t b)``.
+``b <- B_t b / (b_inf^T B_t b)``. In the protocol of :mod:`psrcore.base` the prior of an
+action is ``B_{a o_i} b`` for every centre, the prediction ``P(o_i | a, b) =
+b_inf^T B_{a o_i} b`` (normalised) and the update conditions the prior on ``o_t``.
 
 Features are either Gaussian kernels of the observations of a window (the
 baseline of [1], no actions) or the gap-weighted string kernel over the
