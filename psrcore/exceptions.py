@@ -1,6 +1,30 @@
-"""psrcore's own exception classes: callers branch on these types, never on message text."""
+"""psrcore's typed failures; all are ValueError subclasses.
 
-__all__ = ["SelectionError"]
+Callers branch on the class, never on an error message's text. ``on_invalid="restart"``
+(:class:`psrcore.base.SequenceModel`) restarts a filter from the initial state on
+:class:`InvalidStateError` and :class:`UnseenActionError`, and only on those: a restart
+cannot mend an observation the model gives no weight (:class:`UnseenObservationError`) nor a
+malformed argument.
+"""
+
+__all__ = ["InvalidStateError", "SelectionError", "UnseenActionError", "UnseenObservationError"]
+
+
+class InvalidStateError(ValueError):
+    """A state the model cannot continue from.
+
+    A state of the wrong shape or with NaN/inf entries, or one that gives the observed event
+    no positive probability (TPSR: the normaliser ``b_inf @ b`` of paper 000, eq. 15, is
+    not > 0).
+    """
+
+
+class UnseenActionError(ValueError):
+    """An action the model never saw in training (no operator or kernel weight for it)."""
+
+
+class UnseenObservationError(ValueError):
+    """An observation with zero kernel weight on every observation centre."""
 
 
 class SelectionError(ValueError):
