@@ -19,13 +19,21 @@ include: "workflow/rules/common.smk"
 
 
 # every experiment is a plug-in: workflow/rules/<name>.smk registers its declaration
-INFRASTRUCTURE = ("common", "selection", "bench", "review_common", "review")
+INFRASTRUCTURE = (
+    "common",
+    "selection_common",
+    "selection",
+    "bench",
+    "review_common",
+    "review",
+)
 for _rules in sorted(Path(workflow.basedir, "workflow/rules").glob("*.smk")):
     if _rules.stem not in INFRASTRUCTURE:
 
         include: _rules
 
 
+include: "workflow/rules/selection_common.smk"
 include: "workflow/rules/selection.smk"
 include: "workflow/rules/bench.smk"
 include: "workflow/rules/review_common.smk"

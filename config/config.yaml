@@ -61,7 +61,7 @@ inhand:
     discount: 0.9
     min_steps: 2
     max_steps: 10
-  goals_max_steps: 15
+  goals_max_steps: 10
   figures:
     rank: 5
     n_windows: 150
@@ -74,7 +74,7 @@ srl:
   eval_fraction: 0.25
   k: 5
   n_neighbors: 10
-  max_fit_samples: 3000
+  max_fit_samples: 1500
   inhand:
     features: string
     n_components: 5

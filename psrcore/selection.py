@@ -19,6 +19,7 @@ __all__ = [
     "chosen_values",
     "parse_value",
     "point_values",
+    "read_chosen",
     "select",
     "selection_table",
 ]
@@ -130,3 +131,13 @@ def selection_table(score_tables, keys, tuned, metric, lower_is_better=True, whe
         return pd.DataFrame(columns=[*keys, *tuned, "metric", "score", "chosen"])
     scores = pd.concat(score_tables, ignore_index=True)
     return select(scores, keys, tuned, metric, lower_is_better, where)
+
+
+def read_chosen(path, declaration, point, tune):
+    """The chosen values of a test ``point`` from the selection CSV at ``path`` (rule select).
+
+    ``declaration`` is the experiment's; ``tune`` its config candidates (name -> list).
+    """
+    tuned = declaration.tuned_names(point[declaration.method_axis], tune)
+    selection = pd.read_csv(path, dtype={name: str for name in tuned})
+    return chosen_values(selection, declaration.table_point(point), tuned)

@@ -13,9 +13,9 @@ from tiny_workflow import REPO, TIMING, TINY, make_workdir, run_snakemake
 
 pytestmark = [pytest.mark.workflow, pytest.mark.drake]
 NOTEBOOKS = sorted((REPO / "workflow" / "notebooks").glob("*.ipynb"))
-# jobs of the tiny sweep: 2 sizes x 2 planners x 1 seed; 2 features; 2 srl data sets; 3 wam
-# methods; 5 benchmarks
-JOBS = {"arcube": 4, "inhand": 2, "srl": 2, "wam": 3, "bench": 5}
+# test jobs of the tiny sweep: 2 sizes x 2 planners x 1 seed; 2 features x 3 variants (selected
+# and 2 paper rules); 2 srl data sets; HSE-PSR x 2 variants + 2 baselines; 5 benchmarks
+JOBS = {"arcube": 4, "inhand": 6, "srl": 2, "wam": 4, "bench": 5}
 
 
 def _comparable(table):

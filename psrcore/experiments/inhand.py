@@ -251,7 +251,7 @@ def _summary_keys(tidy):
 
 
 def summarise_filtering(tidy):
-    """Overall filtering error per (features, variant, rank, n_windows): mean and 95% CI over seeds."""
+    """Overall filtering error per sweep point but the seed: mean and 95% CI over seeds."""
     keys = _summary_keys(tidy)
     overall = tidy[tidy["step"].isna()]
     error = _summarise(

@@ -14,6 +14,7 @@ Inputs are histories: the last ``window`` steps' actions (one-hot when discrete)
 observations, flattened, so that the baselines see what the PSR's features see.
 """
 
+import logging
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,14 +25,17 @@ from sklearn.preprocessing import StandardScaler
 
 from psrcore.data import as_trajectory_list
 from psrcore.experiments.declaration import Experiment, Metric
+from psrcore.hsepsr import HSEPSR
 from psrcore.metrics import gtc, knn_mse, nieqa
 from psrcore.srl import AutoEncoder, RoboticPriors
+from psrcore.tpsr import TPSR
 from psrcore.utils.plotting import pyplot
 from psrcore.utils.stats import group_intervals
 
 METHODS = ("ground_truth", "supervised", "psr", "pca", "autoencoder", "robotic_priors")
 METRICS = ("knn_mse", "nieqa_local", "nieqa_global", "gtc")
 _ACTION_CLUSTERS = 16
+_LOG = logging.getLogger(__name__)
 DATA = ("inhand", "wam")
 DECLARATION = Experiment(
     name="srl",
@@ -263,3 +267,51 @@ def plot_projections(panels, path):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def psr_filter(data, fit, settings, model, seed):
+    """The data set's PSR fitted on ``fit``: its filter, history window and action count.
+
+    In-hand: the TPSR of paper 000 (``model`` = config inhand.model, features and rank from
+    ``settings``), histories of its window m, its discrete actions one-hot; the filter
+    restarts where the model cannot update (counted nowhere: the states are what is scored).
+    Arm: the HSE-PSR of paper 001 (``model`` = config wam.model, rank from ``settings``),
+    histories of one frame, continuous actions.
+
+    Returns ``(filter_states, window, n_actions)`` with ``filter_states(trajectory)`` the
+    states after every step.
+    """
+    if data == "inhand":
+        params = {**model, "features": settings["features"], "rank": settings["n_components"]}
+        tpsr = TPSR(**params, random_state=seed).fit(fit)
+        return (lambda t: tpsr.filter(t, on_invalid="restart")), params["window"], tpsr.n_actions_
+    if data == "wam":
+        hsepsr = HSEPSR(rank=settings["rank"], random_state=seed, **model).fit(fit)
+        return hsepsr.filter, 1, None
+    raise ValueError(f"data={data!r} must be one of {DATA}")
+
+
+def run_point(data, episodes, settings, model, seed, eval_fraction, k, n_neighbors,
+              max_fit_samples):  # fmt: skip
+    """One data set and seed: PSR states and every baseline, scored (paper 002).
+
+    The episodes are split by :func:`split_episodes`; the PSR (:func:`psr_filter`) and the
+    baselines are fitted on the first part and scored on the rest. Returns ``(scores,
+    states)``: tidy score rows (``experiment, method, data, seed, metric, value``) and the
+    states of the scored samples by method.
+    """
+    fit, evaluate = split_episodes(episodes, eval_fraction)
+    _LOG.info("%s: %d episodes to fit on, %d to score on", data, len(fit), len(evaluate))
+    filter_states, window, n_actions = psr_filter(data, fit, settings, model, seed)
+    psr = tuple(aligned_states(filter_states, part, window) for part in (fit, evaluate))
+    fit_inputs, eval_inputs = (history_inputs(p, window, n_actions) for p in (fit, evaluate))
+    states = learned_representations(
+        fit_inputs, eval_inputs, settings["n_components"], seed, psr_states=psr,
+        max_fit_samples=max_fit_samples,
+    )  # fmt: skip
+    scores = score_rows(states, eval_inputs.ground_truth, k, n_neighbors, seed)
+    _LOG.info("scores:\n%s", scores)
+    scores.insert(0, "experiment", DECLARATION.name)
+    scores.insert(2, "data", data)
+    scores.insert(3, "seed", seed)
+    return scores, states

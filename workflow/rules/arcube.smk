@@ -13,9 +13,22 @@ ARCUBE_SPACE = product_space(
 )
 ARCUBE_PLANNER_PARAMS = {
     key: ARCUBE[key]
-    for key in ("detection_noise", "entropy_threshold", "max_actions", "lookahead_depth")
+    for key in (
+        "detection_noise",
+        "entropy_threshold",
+        "max_actions",
+        "lookahead_depth",
+    )
 }
 ARCUBE_CATEGORY = ARCUBE_DECLARATION.category
+# Fig. 7: step tables of its size, every planner, the first seed
+ARCUBE_FIG7_STEPS = point_files(
+    "arcube",
+    "steps.csv",
+    select_space(
+        ARCUBE_SPACE, n_objects=ARCUBE["fig7"]["n_objects"], seed=ARCUBE["seeds"][0]
+    ),
+)
 register_experiment(
     ARCUBE_DECLARATION,
     ARCUBE_SPACE,
@@ -32,14 +45,6 @@ register_experiment(
 wildcard_constraints:
     n_objects=r"\d+",
     planner="|".join(ARCUBE["planners"]),
-
-
-def get_fig7_steps(wildcards):
-    """Step tables of the Fig. 7 size, every planner, the first seed."""
-    space = select_space(
-        ARCUBE_SPACE, n_objects=ARCUBE["fig7"]["n_objects"], seed=ARCUBE["seeds"][0]
-    )
-    return point_files("arcube", "steps.csv", space)
 
 
 rule arcube:
@@ -125,7 +130,7 @@ rule arcube_fig5:
 
 rule arcube_fig7:
     input:
-        steps=get_fig7_steps,
+        steps=ARCUBE_FIG7_STEPS,
     output:
         figure=report(
             "results/figures/arcube_fig7_entropy.png",

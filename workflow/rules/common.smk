@@ -72,7 +72,9 @@ def check_splits(experiment, splits):
     seen = {}
     for split, (first, count) in splits.items():
         if count < 1:
-            raise ValueError(f"config: the {experiment} {split} split is empty ({count})")
+            raise ValueError(
+                f"config: the {experiment} {split} split is empty ({count})"
+            )
         for other, (start, n) in seen.items():
             if first < start + n and start < first + count:
                 raise ValueError(
@@ -82,9 +84,16 @@ def check_splits(experiment, splits):
         seen[split] = (first, count)
 
 
+def split_files(experiment, split, count):
+    """The ``count`` data files of one split: results/<experiment>/data/<split>~<i>.npz."""
+    return [f"results/{experiment}/data/{split}~{index}.npz" for index in range(count)]
+
+
 def point_files(experiment, name, space):
     """The file ``name`` of every sweep point of ``space`` under results/<experiment>/."""
-    return [f"results/{experiment}/{pattern}/{name}" for pattern in space.instance_patterns]
+    return [
+        f"results/{experiment}/{pattern}/{name}" for pattern in space.instance_patterns
+    ]
 
 
 def select_space(space, **values):

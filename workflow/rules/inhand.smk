@@ -35,53 +35,35 @@ for _key, _plural in (("rank", "ranks"), ("n_windows", "n_windows"), ("seed", "s
     )
 _inhand_points = product_space(
     INHAND,
-    {"features": "features", "rank": "ranks", "n_windows": "n_windows", "seed": "seeds"},
+    {
+        "features": "features",
+        "rank": "ranks",
+        "n_windows": "n_windows",
+        "seed": "seeds",
+    },
 )
 INHAND_SPACE = with_variants(INHAND_DECLARATION, _inhand_points, INHAND)
 INHAND_VALIDATION_SPACE = with_candidates(INHAND_DECLARATION, _inhand_points, INHAND)
 INHAND_POINT = INHAND_SPACE.wildcard_pattern
 
 
-def inhand_data(split):
-    count = INHAND_SPLITS[split][1]
-    return [f"results/inhand/data/{split}~{index}.npz" for index in range(count)]
-
-
-def get_inhand_simulation(wildcards):
-    """World seed, episodes and pushes of one file of a split."""
-    train = wildcards.split == "train"
-    return {
-        "seed": INHAND_SPLITS[wildcards.split][0] + int(wildcards.index),
-        "n_episodes": INHAND_DATA["episodes_per_chunk"] if train else 1,
-        "n_actions": INHAND_DATA["actions_per_episode" if train else "test_actions"],
-    }
-
-
-def inhand_figure_files(name):
-    """``name`` of the figure point (config inhand.figures, rule selected), per feature."""
-    point = INHAND["figures"]
-    space = select_space(
-        INHAND_SPACE,
-        rank=point["rank"],
-        n_windows=point["n_windows"],
-        seed=point["seed"],
-        variant=SELECTED_VARIANT,
-    )
-    return point_files("inhand", name, space)
-
-
-def inhand_figure_labels():
-    figures = INHAND["figures"]
-    return sweep_labels(
-        INHAND_SPACE,
-        rank=figures["rank"],
-        n_windows=figures["n_windows"],
-        seed=figures["seed"],
-        variant=SELECTED_VARIANT,
-    )
-
-
-INHAND_TRAIN = inhand_data("train")
+# the figure point (config inhand.figures, the selected variant), one per feature kind
+INHAND_FIGURE_SPACE = select_space(
+    INHAND_SPACE,
+    rank=INHAND["figures"]["rank"],
+    n_windows=INHAND["figures"]["n_windows"],
+    seed=INHAND["figures"]["seed"],
+    variant=SELECTED_VARIANT,
+)
+INHAND_FIGURE_LABELS = sweep_labels(
+    INHAND_SPACE,
+    **{
+        c: INHAND_FIGURE_SPACE.dataframe[c].iloc[0]
+        for c in ("rank", "n_windows", "seed")
+    },
+    variant=SELECTED_VARIANT,
+)
+INHAND_TRAIN = split_files("inhand", "train", INHAND_SPLITS["train"][1])
 register_experiment(
     INHAND_DECLARATION,
     INHAND_SPACE,
@@ -123,7 +105,13 @@ rule inhand_simulate:
         **get_resources("inhand_simulate"),
     params:
         world=INHAND["world"],
-        simulation=get_inhand_simulation,
+        seed=lambda wildcards: INHAND_SPLITS[wildcards.split][0] + int(wildcards.index),
+        n_episodes=lambda wildcards: (
+            INHAND_DATA["episodes_per_chunk"] if wildcards.split == "train" else 1
+        ),
+        n_actions=lambda wildcards: INHAND_DATA[
+            "actions_per_episode" if wildcards.split == "train" else "test_actions"
+        ],
     script:
         "../scripts/inhand_simulate.py"
 
@@ -131,7 +119,7 @@ rule inhand_simulate:
 rule inhand_validate:
     input:
         train=INHAND_TRAIN,
-        validation=inhand_data("validation"),
+        validation=split_files("inhand", "validation", INHAND_SPLITS["validation"][1]),
     output:
         scores=f"results/inhand/validation/{INHAND_VALIDATION_SPACE.wildcard_pattern}/scores.csv",
         params=f"results/inhand/validation/{INHAND_VALIDATION_SPACE.wildcard_pattern}/params.json",
@@ -155,7 +143,7 @@ rule inhand_validate:
 rule inhand_point:
     input:
         train=INHAND_TRAIN,
-        test=inhand_data("test"),
+        test=split_files("inhand", "test", INHAND_SPLITS["test"][1]),
         selection="results/tables/inhand_selection.csv",
     output:
         filtering=report(
@@ -186,7 +174,8 @@ rule inhand_point:
         space=INHAND["space"],
         world=INHAND["world"],
         tune=INHAND.get("tune", {}),
-        world_seed=lambda wildcards: INHAND_SPLITS["closed loop"][0] + int(wildcards.seed),
+        world_seed=lambda wildcards: INHAND_SPLITS["closed loop"][0]
+        + int(wildcards.seed),
         goals_max_steps=INHAND["goals_max_steps"],
     script:
         "../scripts/inhand_point.py"
@@ -233,7 +222,7 @@ rule inhand_fig2c:
             caption="../report/inhand_fig2c.rst",
             category=INHAND_CATEGORY,
             subcategory="Fig. 2(c)",
-            labels=inhand_figure_labels(),
+            labels=INHAND_FIGURE_LABELS,
         ),
     log:
         "results/logs/inhand_fig2c.log",
@@ -253,21 +242,21 @@ rule inhand_fig2c:
 
 rule inhand_fig3_fig5:
     input:
-        spaces=inhand_figure_files("space.npz"),
+        spaces=point_files("inhand", "space.npz", INHAND_FIGURE_SPACE),
     output:
         fig3=report(
             "results/figures/inhand_fig3_bspace.png",
             caption="../report/inhand_fig3.rst",
             category=INHAND_CATEGORY,
             subcategory="Fig. 3",
-            labels=inhand_figure_labels(),
+            labels=INHAND_FIGURE_LABELS,
         ),
         fig5=report(
             "results/figures/inhand_fig5_values.png",
             caption="../report/inhand_fig5.rst",
             category=INHAND_CATEGORY,
             subcategory="Fig. 5",
-            labels=inhand_figure_labels(),
+            labels=INHAND_FIGURE_LABELS,
         ),
     log:
         "results/logs/inhand_fig3_fig5.log",
@@ -282,15 +271,17 @@ rule inhand_fig3_fig5:
 
 rule inhand_fig4:
     input:
-        filtering_steps=inhand_figure_files("filtering_steps.csv"),
-        executions=inhand_figure_files("executions.csv"),
+        filtering_steps=point_files(
+            "inhand", "filtering_steps.csv", INHAND_FIGURE_SPACE
+        ),
+        executions=point_files("inhand", "executions.csv", INHAND_FIGURE_SPACE),
     output:
         figure=report(
             "results/figures/inhand_fig4_filtering.png",
             caption="../report/inhand_fig4.rst",
             category=INHAND_CATEGORY,
             subcategory="Fig. 4",
-            labels=inhand_figure_labels(),
+            labels=INHAND_FIGURE_LABELS,
         ),
     log:
         "results/logs/inhand_fig4.log",

@@ -21,15 +21,10 @@ wildcard_constraints:
     data="|".join(SRL_DECLARATION.methods),
 
 
-def get_srl_inputs(wildcards):
-    """The training data of the experiment whose states are scored."""
-    return {"inhand": INHAND_TRAIN, "wam": WAM_TRAIN}[wildcards.data]
-
-
-def srl_figure_files():
-    """States of the first seed of every data set (one row each in the figure)."""
-    space = select_space(SRL_SPACE, seed=SRL["seeds"][0])
-    return point_files("srl", "states.npz", space)
+# states of the first seed of every data set (one row each in the figure)
+SRL_FIGURE_STATES = point_files(
+    "srl", "states.npz", select_space(SRL_SPACE, seed=SRL["seeds"][0])
+)
 
 
 rule srl:
@@ -39,7 +34,9 @@ rule srl:
 
 rule srl_point:
     input:
-        train=get_srl_inputs,
+        train=lambda wildcards: {"inhand": INHAND_TRAIN, "wam": WAM_TRAIN}[
+            wildcards.data
+        ],
     output:
         scores=f"results/srl/{SRL_SPACE.wildcard_pattern}/scores.csv",
         states=f"results/srl/{SRL_SPACE.wildcard_pattern}/states.npz",
@@ -56,8 +53,7 @@ rule srl_point:
         **get_resources("srl_point"),
     params:
         point=SRL_SPACE.instance,
-        inhand_model=config["inhand"]["model"],
-        wam_model=config["wam"]["model"],
+        model=lambda wildcards: config[wildcards.data]["model"],
         max_fit_samples=SRL["max_fit_samples"],
         settings=lambda wildcards: SRL[wildcards.data],
         eval_fraction=SRL["eval_fraction"],
@@ -97,7 +93,7 @@ rule srl_tables:
 
 rule srl_figure:
     input:
-        states=srl_figure_files(),
+        states=SRL_FIGURE_STATES,
     output:
         figure=report(
             "results/figures/srl_projections.png",

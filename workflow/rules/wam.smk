@@ -44,7 +44,11 @@ for _key, _limit, _source in (
         raise ValueError(
             f"config key wam.figures.{_key}={WAM_FIGURES[_key]} must be <= {_limit} ({_source})"
         )
-for _key, _plural in (("train_size", "train_sizes"), ("rank", "ranks"), ("seed", "seeds")):
+for _key, _plural in (
+    ("train_size", "train_sizes"),
+    ("rank", "ranks"),
+    ("seed", "seeds"),
+):
     require_member(
         f"wam.figures.{_key}", WAM_FIGURES[_key], f"wam.{_plural}", WAM[_plural]
     )
@@ -75,12 +79,7 @@ WAM_FIGURE_POINT = {
 }
 
 
-def wam_data(split):
-    count = WAM_SPLITS[split][1]
-    return [f"results/wam/data/{split}_chunk~{chunk}.npz" for chunk in range(count)]
-
-
-WAM_TRAIN = wam_data("train")
+WAM_TRAIN = split_files("wam", "train", WAM_SPLITS["train"][1])
 register_experiment(
     WAM_DECLARATION,
     WAM_SPACE,
@@ -112,12 +111,12 @@ rule wam:
 
 rule wam_simulate:
     output:
-        chunk="results/wam/data/{split}_chunk~{chunk}.npz",
-        sidecar="results/wam/data/{split}_chunk~{chunk}.json",
+        chunk="results/wam/data/{split}~{index}.npz",
+        sidecar="results/wam/data/{split}~{index}.json",
     log:
-        "results/logs/wam_simulate/{split}_chunk~{chunk}.log",
+        "results/logs/wam_simulate/{split}~{index}.log",
     benchmark:
-        "results/benchmarks/wam_simulate/{split}_chunk~{chunk}.tsv"
+        "results/benchmarks/wam_simulate/{split}~{index}.tsv"
     conda:
         "../../envs_drake/environment.yaml"
     threads: 1
@@ -126,7 +125,7 @@ rule wam_simulate:
     params:
         world=WAM["world"],
         seed=lambda wildcards: WAM_SPLITS[wildcards.split][0],
-        start_frame=lambda wildcards: int(wildcards.chunk) * WAM_DATA["chunk_frames"],
+        start_frame=lambda wildcards: int(wildcards.index) * WAM_DATA["chunk_frames"],
         n_frames=WAM_DATA["chunk_frames"],
     script:
         "../scripts/wam_simulate.py"
@@ -135,7 +134,7 @@ rule wam_simulate:
 rule wam_validate:
     input:
         train=WAM_TRAIN,
-        validation=wam_data("validation"),
+        validation=split_files("wam", "validation", WAM_SPLITS["validation"][1]),
     output:
         scores=f"results/wam/validation/{WAM_VALIDATION_SPACE.wildcard_pattern}/scores.csv",
         params=f"results/wam/validation/{WAM_VALIDATION_SPACE.wildcard_pattern}/params.json",
@@ -159,7 +158,7 @@ rule wam_validate:
 rule wam_point:
     input:
         train=WAM_TRAIN,
-        test=wam_data("test"),
+        test=split_files("wam", "test", WAM_SPLITS["test"][1]),
         selection="results/tables/wam_selection.csv",
     output:
         steps=f"results/wam/{WAM_POINT}/steps.csv",
@@ -186,7 +185,7 @@ rule wam_point:
 rule wam_images:
     input:
         train=WAM_TRAIN,
-        test=wam_data("test"),
+        test=split_files("wam", "test", WAM_SPLITS["test"][1]),
         selection="results/tables/wam_selection.csv",
     output:
         images="results/wam/figure_images.npz",

@@ -1,20 +1,15 @@
 """Rule inhand_point: the chosen values on the held-out sequences and in closed loop."""
 
-import pandas as pd
-
 from envs_drake.inhand import InHandParams, InHandWorld
 from psrcore.data import load_trajectories
 from psrcore.experiments.inhand import DECLARATION, run_point
-from psrcore.selection import chosen_values, point_values
+from psrcore.selection import point_values, read_chosen
 from psrcore.utils import limit_blas_threads, log_progress, log_to_file, write_table
 from psrcore.utils.runs import save_run_params
 
 log = log_to_file(snakemake.log[0])
 point = point_values(snakemake.params.point)
-tuned = DECLARATION.tuned_names(point["features"], snakemake.params.tune)
-chosen = chosen_values(
-    pd.read_csv(snakemake.input.selection), DECLARATION.table_point(point), tuned
-)
+chosen = read_chosen(snakemake.input.selection, DECLARATION, point, snakemake.params.tune)
 log.info("sweep point %s, chosen on validation %s", point, chosen)
 with limit_blas_threads(snakemake.threads):
     trace = [t for path in snakemake.input.train for t in load_trajectories(path)]

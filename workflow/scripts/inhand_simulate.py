@@ -10,21 +10,19 @@ from psrcore.utils import limit_blas_threads, log_progress, log_to_file
 from psrcore.utils.retry import first_successful_seed
 
 log = log_to_file(snakemake.log[0])
-simulation = snakemake.params.simulation
+params = snakemake.params
 progress = log_progress("pushes")
 
 
 def simulate(seed):
-    params = InHandParams(seed=seed, **snakemake.params.world)
-    return simulate_episodes(
-        params, simulation["n_episodes"], simulation["n_actions"], progress=progress
-    )
+    world = InHandParams(seed=seed, **params.world)
+    return simulate_episodes(world, params.n_episodes, params.n_actions, progress=progress)
 
 
 with limit_blas_threads(snakemake.threads):
     episodes, seed, attempt = first_successful_seed(
-        simulate, simulation["seed"], SimulationDiverged, log=log
+        simulate, params.seed, SimulationDiverged, log=log
     )
-params = params_metadata(InHandParams(seed=seed, **snakemake.params.world))
-metadata = {"seed": seed, "attempt": attempt, "params": params}
+world = params_metadata(InHandParams(seed=seed, **params.world))
+metadata = {"seed": seed, "attempt": attempt, "params": world}
 save_trajectories(snakemake.output.trace, episodes, metadata=metadata)

@@ -2,13 +2,18 @@
 
 import pandas as pd
 
+from psrcore.experiments.declaration import SELECTED_VARIANT
 from psrcore.experiments.wam_figures import plot_fig5ab_mse, plot_fig6_one_step
 from psrcore.utils import atomic_path, limit_blas_threads, log_to_file
 
 log = log_to_file(snakemake.log[0])
 train_size, rank = snakemake.params.train_size, snakemake.params.rank
-# the HSE-PSR at the figure rank beside the baselines (rank 0) at the same training size
-query = f"train_size == {train_size} and (rank == {rank} or rank == 0)"
+# the HSE-PSR at the figure rank (values chosen on validation) beside the baselines (rank 0)
+# at the same training size
+query = (
+    f"train_size == {train_size} and (rank == {rank} or rank == 0)"
+    f" and variant == '{SELECTED_VARIANT}'"
+)
 with limit_blas_threads(snakemake.threads):
     steps = pd.read_csv(snakemake.input.steps).query(query)
     summary = pd.read_csv(snakemake.input.summary).query(query)

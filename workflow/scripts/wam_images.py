@@ -1,18 +1,13 @@
 """Rule wam_images: depth images of Figs. 4, 5C and 5D from the figure point's HSE-PSR."""
 
-import pandas as pd
-
 from psrcore.experiments.wam import DECLARATION, load_chunk, run_figure_images
-from psrcore.selection import chosen_values
+from psrcore.selection import read_chosen
 from psrcore.utils import limit_blas_threads, log_to_file, save_npz
 
 log = log_to_file(snakemake.log[0])
 params = snakemake.params
 point = dict(params.point)
-tuned = DECLARATION.tuned_names(point["method"], params.tune)
-chosen = chosen_values(
-    pd.read_csv(snakemake.input.selection), DECLARATION.table_point(point), tuned
-)
+chosen = read_chosen(snakemake.input.selection, DECLARATION, point, snakemake.params.tune)
 log.info("figure point %s, chosen on validation %s", point, chosen)
 with limit_blas_threads(snakemake.threads):
     train = [load_chunk(path)[0] for path in snakemake.input.train]

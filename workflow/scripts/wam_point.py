@@ -1,17 +1,12 @@
 """Rule wam_point: one method with its chosen values, filtering and predicting held-out chunks."""
 
-import pandas as pd
-
 from psrcore.experiments.wam import DECLARATION, load_chunk, run_point
-from psrcore.selection import chosen_values, point_values
+from psrcore.selection import point_values, read_chosen
 from psrcore.utils import limit_blas_threads, log_to_file, save_run_params, write_table
 
 log = log_to_file(snakemake.log[0])
 point = point_values(snakemake.params.point)
-tuned = DECLARATION.tuned_names(point["method"], snakemake.params.tune)
-chosen = chosen_values(
-    pd.read_csv(snakemake.input.selection), DECLARATION.table_point(point), tuned
-)
+chosen = read_chosen(snakemake.input.selection, DECLARATION, point, snakemake.params.tune)
 log.info("sweep point %s, chosen on validation %s", point, chosen)
 with limit_blas_threads(snakemake.threads):
     train = [load_chunk(path)[0] for path in snakemake.input.train]
