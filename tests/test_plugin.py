@@ -35,13 +35,13 @@ DECLARATION = Experiment(
 )
 
 
-def run_point(point, n_train=4000, n_test=300):
+def run_point(point, n_train=10000, n_test=300):
     pomdp, rng = RandomPOMDP(seed=0), np.random.default_rng(point["seed"])
     train, test = pomdp.sample(n_train, rng), pomdp.sample(n_test, rng)
     truth = pomdp.predictions(test, np.roll(test.actions, -1))[:-1]
     if point["model"] == "tpsr":
         model = TPSR(rank=3, window=2, n_centers=100, obs_kernel="delta").fit(train)
-        states = model.filter(test)[:-1]
+        states = model.filter(test, on_invalid="restart")[:-1]
         predicted = np.array([model.observation_distribution(b, a)
                               for b, a in zip(states, test.actions[1:])])
     else:

@@ -379,3 +379,24 @@ def run_point(trace, tests, world, point, model, space, chosen, max_steps, progr
         "executions": executions,
         "space": embedded,
     }
+
+
+def shown_features(features):
+    """The features of single-model figures (Figs. 4, 5): string, the paper's, where swept."""
+    features = list(features)
+    return "string" if "string" in features else features[0]
+
+
+def feature_vectors(trace, model, n_windows, rank, seed):
+    """Indicative feature vectors of the training windows (Fig. 2(c)), per feature kind.
+
+    The TPSR of every feature kind of :data:`DECLARATION` fitted on the first ``n_windows``
+    windows of ``trace``; returns kind -> (n_windows, n_centers + 1).
+    """
+    train = training_prefix(trace, n_windows, model["window"])
+    vectors = {}
+    for kind in DECLARATION.methods:
+        fitted = TPSR(**model, features=kind, rank=rank, random_state=seed).fit(train)
+        vectors[kind] = fitted.window_features(train)[0]
+        _LOG.info("%s: %d windows x %d features", kind, *vectors[kind].shape)
+    return vectors

@@ -1,6 +1,6 @@
 """Rule inhand_fig3_fig5: B-space projections (Fig. 3) and value functions per goal (Fig. 5)."""
 
-from psrcore.experiments.inhand import PAPER_GOALS
+from psrcore.experiments.inhand import PAPER_GOALS, shown_features
 from psrcore.experiments.inhand_figures import plot_belief_spaces, plot_value_functions
 from psrcore.planning.embedded import BeliefSpace
 from psrcore.utils import atomic_path, limit_blas_threads, log_to_file
@@ -14,6 +14,6 @@ with limit_blas_threads(snakemake.threads):
     log.info("embedded states: %s", {kind: len(s.states_) for kind, s in spaces.items()})
     with atomic_path(snakemake.output.fig3) as tmp:
         plot_belief_spaces(spaces, tmp)
-    shown = "string" if "string" in spaces else next(iter(spaces))
+    shown = shown_features(spaces)
     with atomic_path(snakemake.output.fig5) as tmp:
         plot_value_functions(spaces[shown], PAPER_GOALS, tmp)

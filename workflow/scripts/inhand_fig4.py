@@ -2,13 +2,13 @@
 
 import pandas as pd
 
-from psrcore.experiments.inhand import PAPER_GOALS
+from psrcore.experiments.inhand import PAPER_GOALS, shown_features
 from psrcore.experiments.inhand_figures import plot_filtering_and_goals
 from psrcore.utils import atomic_path, limit_blas_threads, log_to_file
 
 log = log_to_file(snakemake.log[0])
 features = list(snakemake.params.features)
-shown = features.index("string") if "string" in features else 0
+shown = features.index(shown_features(features))
 log.info("Fig. 4 from the %s-feature model", features[shown])
 with limit_blas_threads(snakemake.threads):
     filtering = pd.read_csv(snakemake.input.filtering_steps[shown])
