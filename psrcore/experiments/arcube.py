@@ -34,7 +34,6 @@ DECLARATION = Experiment(
         Metric("mean_final_entropy_bits", "trials.csv", metric="final_entropy_bits"),
         Metric("planning_time_per_trial_s", "trials.csv", metric="planning_time_s"),
     ),
-    subcategories=("Sweep points", "Summary", "Fig. 5", "Fig. 7", "Fig. 8"),
 )
 TRIAL_METRICS = (
     "true_object",

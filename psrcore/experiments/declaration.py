@@ -13,7 +13,7 @@ selected one, as a value ``paper_<name>`` of the ``variant`` sweep axis.
 """
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 SELECTED_VARIANT = "selected"
 
@@ -93,8 +93,6 @@ class Experiment:
         Name of the validation metric that picks tuned values (None: nothing tuned).
     tunables : tuple of Tunable
     paper_rules : tuple of PaperRule
-    subcategories : tuple of str
-        Report subcategories of the experiment's outputs.
     """
 
     name: str
@@ -106,7 +104,6 @@ class Experiment:
     selection_metric: str | None = None
     tunables: tuple = ()
     paper_rules: tuple = ()
-    subcategories: tuple = field(default_factory=tuple)
 
     def metric(self, name):
         """The :class:`Metric` called ``name``."""

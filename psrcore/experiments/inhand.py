@@ -58,15 +58,6 @@ DECLARATION = Experiment(
         PaperRule("transition_label_gap", "space", None),  # §IV-C: every neighbour lends
         PaperRule("policy_neighbors", "space", 1),  # §V-C: the nearest embedded state
     ),
-    subcategories=(
-        "Sweep points",
-        "Selection",
-        "Filtering and goals",
-        "Fig. 2(c)",
-        "Fig. 3",
-        "Fig. 4",
-        "Fig. 5",
-    ),
 )
 
 

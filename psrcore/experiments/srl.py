@@ -56,7 +56,6 @@ DECLARATION = Experiment(
         if method != "ground_truth"
         for metric in METRICS
     ),
-    subcategories=("Scores", "Projections"),
 )
 
 

@@ -92,7 +92,6 @@ DECLARATION = Experiment(
         Tunable("observation_ridge", "model", "a number > 0", is_positive_number, ("hsepsr",)),
     ),
     paper_rules=(PaperRule("observation_ridge", "model", None, ("hsepsr",)),),
-    subcategories=("Tables", "Selection", "Fig. 3A", "Fig. 4", "Fig. 5", "Fig. 6"),
 )
 
 

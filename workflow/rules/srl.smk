@@ -71,6 +71,7 @@ rule srl_tables:
             "results/tables/srl_scores.csv",
             caption="../report/srl_tables.rst",
             category=SRL_CATEGORY,
+            subcategory="Scores",
         ),
         summary="results/tables/srl_summary.csv",
         table_csv="results/tables/srl_table.csv",
@@ -78,6 +79,7 @@ rule srl_tables:
             "results/tables/srl_table.md",
             caption="../report/srl_tables.rst",
             category=SRL_CATEGORY,
+            subcategory="Scores",
         ),
     log:
         "results/logs/srl_tables.log",
@@ -99,6 +101,7 @@ rule srl_figure:
             "results/figures/srl_projections.png",
             caption="../report/srl_figure.rst",
             category=SRL_CATEGORY,
+            subcategory="Projections",
         ),
     log:
         "results/logs/srl_figure.log",

@@ -219,11 +219,13 @@ rule wam_tables:
             "results/tables/wam_errors.csv",
             caption="../report/wam_tables.rst",
             category=WAM_CATEGORY,
+            subcategory="Tables",
         ),
         summary=report(
             "results/tables/wam_summary.csv",
             caption="../report/wam_tables.rst",
             category=WAM_CATEGORY,
+            subcategory="Tables",
         ),
         summary_md="results/tables/wam_summary.md",
         steps="results/tables/wam_steps.csv",
@@ -244,6 +246,7 @@ rule wam_fig3a:
             "results/figures/wam_fig3a_encoder.png",
             caption="../report/wam_fig3a.rst",
             category=WAM_CATEGORY,
+            subcategory="Fig. 3A",
         ),
     log:
         "results/logs/wam_fig3a.log",
@@ -264,11 +267,13 @@ rule wam_fig4_fig5cd:
             "results/figures/wam_fig4_images.png",
             caption="../report/wam_fig4.rst",
             category=WAM_CATEGORY,
+            subcategory="Fig. 4",
         ),
         fig5cd=report(
             "results/figures/wam_fig5cd_images.png",
             caption="../report/wam_fig5cd.rst",
             category=WAM_CATEGORY,
+            subcategory="Figs. 5C, 5D",
         ),
     log:
         "results/logs/wam_fig4_fig5cd.log",
@@ -288,11 +293,13 @@ rule wam_fig5ab_fig6:
             "results/figures/wam_fig5ab_mse.png",
             caption="../report/wam_fig5ab.rst",
             category=WAM_CATEGORY,
+            subcategory="Figs. 5A, 5B",
         ),
         fig6=report(
             "results/figures/wam_fig6_one_step.png",
             caption="../report/wam_fig6.rst",
             category=WAM_CATEGORY,
+            subcategory="Fig. 6",
         ),
     log:
         "results/logs/wam_fig5ab_fig6.log",
