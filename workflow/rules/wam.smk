@@ -144,7 +144,9 @@ rule wam_validate:
         f"results/benchmarks/wam_validate/{WAM_VALIDATION_SPACE.wildcard_pattern}.tsv"
     conda:
         "../envs/psrcore.yaml"
-    threads: 2
+    # one core: validation jobs run beside the in-hand ones (a small-scale fit gains nothing
+    # from a second BLAS thread)
+    threads: 1
     resources:
         **get_resources("wam_validate"),
     params:
