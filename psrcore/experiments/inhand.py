@@ -83,6 +83,11 @@ PAPER_GOALS = (
 )
 
 
+def windows_per_episode(n_steps, window):
+    """Suffix windows of length ``2 window`` in an episode of ``n_steps`` steps (Alg. 1)."""
+    return max(n_steps - 2 * window + 1, 0)
+
+
 def training_prefix(trajectories, n_windows, window):
     """The first steps of the exploration chunks, in order, that give ``n_windows`` windows.
 
@@ -90,14 +95,14 @@ def training_prefix(trajectories, n_windows, window):
     last chunk used is cut so that the total is exactly ``n_windows``.
     """
     trajectories = [trajectories] if isinstance(trajectories, Trajectory) else list(trajectories)
-    available = sum(max(len(t) - 2 * window + 1, 0) for t in trajectories)
+    available = sum(windows_per_episode(len(t), window) for t in trajectories)
     if n_windows > available:
         raise ValueError(f"n_windows={n_windows} exceeds the {available} windows of the trace")
     prefix, missing = [], n_windows
     for trajectory in trajectories:
         if missing <= 0:
             break
-        take = min(missing, len(trajectory) - 2 * window + 1)
+        take = min(missing, windows_per_episode(len(trajectory), window))
         if take <= 0:
             continue
         n_steps = take + 2 * window - 1

@@ -2,6 +2,7 @@
 # Splits: training chunks, validation and test sequences (disjoint seeds); the tuned values
 # are chosen on validation (rule inhand_validate, then select) and only they run on test.
 from psrcore.experiments.inhand import DECLARATION as INHAND_DECLARATION
+from psrcore.experiments.inhand import windows_per_episode
 
 INHAND = config["inhand"]
 INHAND_DATA = INHAND["data"]
@@ -17,7 +18,7 @@ check_splits("inhand", INHAND_SPLITS)
 _inhand_windows = (
     INHAND_DATA["train_chunks"]
     * INHAND_DATA["episodes_per_chunk"]
-    * max(INHAND_DATA["actions_per_episode"] - 2 * INHAND["model"]["window"] + 1, 0)
+    * windows_per_episode(INHAND_DATA["actions_per_episode"], INHAND["model"]["window"])
 )
 for _n in INHAND["n_windows"]:
     if not INHAND["model"]["n_centers"] <= _n <= _inhand_windows:

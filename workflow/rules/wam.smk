@@ -2,6 +2,7 @@
 # Splits: training, validation and held-out chunks from disjoint world seeds; the tuned
 # values are chosen on validation start points (rule wam_validate, then select).
 from psrcore.experiments.wam import DECLARATION as WAM_DECLARATION
+from psrcore.experiments.wam import window_length
 
 WAM = config["wam"]
 WAM_DATA = WAM["data"]
@@ -23,9 +24,8 @@ for _n in WAM["train_sizes"]:
             f"config key wam.train_sizes={_n} must be <= {_wam_train_frames} (the frames that "
             "wam.data.train_chunks x wam.data.chunk_frames give)"
         )
-_wam_window = max(
-    WAM_EVALUATION["filter_steps"],
-    WAM_EVALUATION["burn_in"] + WAM_EVALUATION["predict_steps"],
+_wam_window = window_length(
+    *(WAM_EVALUATION[key] for key in ("filter_steps", "burn_in", "predict_steps"))
 )
 if _wam_window > WAM_DATA["chunk_frames"]:
     raise ValueError(
