@@ -58,8 +58,8 @@ def test_run_index_has_one_row_per_job_and_every_metric(tiny_run):
     assert (index["version_numpy"] == __import__("numpy").__version__).all()
     for run in index.query("experiment != 'bench'").itertuples():
         params = json.loads((tiny_run / run.run_dir / "params.json").read_text())
-        declared = 2 if run.experiment == "wam" else 1  # the point rules' threads
-        assert params["threads"] == run.threads == declared and "point" in params["params"]
+        # every point rule declares one thread
+        assert params["threads"] == run.threads == 1 and "point" in params["params"]
     inhand = json.loads(
         (
             tiny_run / index.query("experiment == 'inhand'")["run_dir"].iloc[0] / "params.json"

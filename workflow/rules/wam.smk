@@ -144,8 +144,8 @@ rule wam_validate:
         f"results/benchmarks/wam_validate/{WAM_VALIDATION_SPACE.wildcard_pattern}.tsv"
     conda:
         "../envs/psrcore.yaml"
-    # one core: validation jobs run beside the in-hand ones (a small-scale fit gains nothing
-    # from a second BLAS thread)
+    # one core: a filter step is single-threaded BLAS (psrcore.hsepsr), so a second thread
+    # only speeds the fit; at paper scale a point took 351 s on one thread, 372 s on two
     threads: 1
     resources:
         **get_resources("wam_validate"),
@@ -172,7 +172,8 @@ rule wam_point:
         f"results/benchmarks/wam_point/{WAM_POINT}.tsv"
     conda:
         "../envs/psrcore.yaml"
-    threads: 2
+    # one thread, as wam_validate
+    threads: 1
     resources:
         **get_resources("wam_point"),
     params:
@@ -198,7 +199,8 @@ rule wam_images:
         "results/benchmarks/wam_images.tsv"
     conda:
         "../envs/psrcore.yaml"
-    threads: 2
+    # one thread, as wam_validate
+    threads: 1
     resources:
         **get_resources("wam_point"),
     params:
