@@ -70,7 +70,7 @@ inhand:
     actions: 5
 
 srl:
-  seeds: [0, 1]
+  seeds: [0]
   eval_fraction: 0.25
   k: 5
   n_neighbors: 10
