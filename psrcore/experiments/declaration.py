@@ -161,6 +161,24 @@ class Experiment:
         allowed = [SELECTED_VARIANT, *(r.variant for r in self.paper_rules)]
         raise ValueError(f"{self.name}: variant={variant!r} must be one of {allowed}")
 
+    def point_parameters(self, point, groups, chosen=None):
+        """Parameter groups of a sweep point: tuned values set, the point's variant applied.
+
+        ``groups`` maps a part (``"model"``, ``"space"``) to its config parameters (copied).
+        ``chosen`` (name -> value) defaults to the point's own tuned columns (a validation
+        candidate); a ``variant`` of the form ``paper_<name>`` reverts that departure to the
+        paper's value. Returns the groups as new dicts.
+        """
+        groups = {part: dict(values) for part, values in groups.items()}
+        if chosen is None:
+            chosen = {t.name: point[t.name] for t in self.tunables if t.name in point}
+        for name, value in chosen.items():
+            groups[self.tunable(name).part][name] = value
+        paper = self.paper_rule(point.get("variant", SELECTED_VARIANT))
+        if paper is not None:
+            groups[paper.part][paper.name] = paper.paper_value
+        return groups
+
     def check_config(self, section):
         """Reject unknown tune keys, bad candidates, paper rules and selection metric.
 

@@ -14,7 +14,6 @@ import pandas as pd
 
 from psrcore.data import Trajectory
 from psrcore.experiments.declaration import (
-    SELECTED_VARIANT,
     Experiment,
     Metric,
     PaperRule,
@@ -325,15 +324,8 @@ def point_settings(point, model, space, chosen=None):
         "rank": point["rank"],
         "random_state": point["seed"],
     }
-    parts = {"model": model_params, "space": dict(space)}
-    if chosen is None:
-        chosen = {t.name: point[t.name] for t in DECLARATION.tunables if t.name in point}
-    for name, value in chosen.items():
-        parts[DECLARATION.tunable(name).part][name] = value
-    paper = DECLARATION.paper_rule(point.get("variant", SELECTED_VARIANT))
-    if paper is not None:
-        parts[paper.part][paper.name] = paper.paper_value
-    return model_params, parts["space"]
+    groups = DECLARATION.point_parameters(point, {"model": model_params, "space": space}, chosen)
+    return groups["model"], groups["space"]
 
 
 def run_validation(trace, validation, point, model, space):

@@ -28,7 +28,6 @@ import pandas as pd
 from psrcore.baselines import KernelRegression, NearestNeighbor
 from psrcore.data import Trajectory
 from psrcore.experiments.declaration import (
-    SELECTED_VARIANT,
     Experiment,
     Metric,
     PaperRule,
@@ -374,14 +373,7 @@ def point_model_params(point, model, chosen=None):
     ``chosen`` (name -> value) defaults to the point's own tuned columns (a validation
     candidate); a variant ``paper_<name>`` reverts that departure to the paper's value.
     """
-    params = dict(model)
-    if chosen is None:
-        chosen = {t.name: point[t.name] for t in DECLARATION.tunables if t.name in point}
-    params.update(chosen)
-    paper = DECLARATION.paper_rule(point.get("variant", SELECTED_VARIANT))
-    if paper is not None:
-        params[paper.name] = paper.paper_value
-    return params
+    return DECLARATION.point_parameters(point, {"model": model}, chosen)["model"]
 
 
 def _pieces(tests, starts, length):
@@ -413,20 +405,32 @@ def run_validation(train_chunks, validation, point, model, evaluation):
     return prepend_columns(table, {"experiment": EXPERIMENT, **point})
 
 
+def _fit_point(train_chunks, point, model, chosen):
+    """The point's method fitted on its training prefix with the chosen values; its params."""
+    params = point_model_params(point, model, chosen)
+    train = training_prefix(train_chunks, point["train_size"])
+    fitted = fit_method(point["method"], train, point["rank"], params, point["seed"])
+    _LOG.info("fitted %s on %d frames", point["method"], point["train_size"])
+    return fitted, params
+
+
+def _test_starts(tests, evaluation):
+    """The evaluation's step counts and its seeded start points on the held-out chunks."""
+    steps = {k: evaluation[k] for k in ("filter_steps", "burn_in", "predict_steps")}
+    starts = start_points(
+        [len(t) for t in tests], evaluation["n_starts"], window_length(**steps), evaluation["seed"]
+    )
+    return steps, starts
+
+
 def run_point(train_chunks, tests, point, model, evaluation, chosen):
     """One test sweep point: fit with the chosen values, then :func:`evaluate`.
 
     Returns ``(steps, metrics)``: the tidy per-step errors (:func:`error_table`) and the
     per-start summaries (:func:`per_start_metrics`), with the tuned values used as columns.
     """
-    params = point_model_params(point, model, chosen)
-    train = training_prefix(train_chunks, point["train_size"])
-    fitted = fit_method(point["method"], train, point["rank"], params, point["seed"])
-    _LOG.info("fitted %s on %d frames", point["method"], point["train_size"])
-    steps = {k: evaluation[k] for k in ("filter_steps", "burn_in", "predict_steps")}
-    starts = start_points(
-        [len(t) for t in tests], evaluation["n_starts"], window_length(**steps), evaluation["seed"]
-    )
+    fitted, params = _fit_point(train_chunks, point, model, chosen)
+    steps, starts = _test_starts(tests, evaluation)
     used = {
         t.name: paper_or(params.get(t.name))
         for t in DECLARATION.tunables
@@ -443,13 +447,8 @@ def run_figure_images(train_chunks, tests, point, model, evaluation, chosen, ima
 
     The first start point of the held-out evaluation (:func:`start_points`) is Fig. 5's.
     """
-    params = point_model_params(point, model, chosen)
-    train = training_prefix(train_chunks, point["train_size"])
-    fitted = fit_method(point["method"], train, point["rank"], params, point["seed"])
-    steps = {k: evaluation[k] for k in ("filter_steps", "burn_in", "predict_steps")}
-    starts = start_points(
-        [len(t) for t in tests], evaluation["n_starts"], window_length(**steps), evaluation["seed"]
-    )
+    fitted, _ = _fit_point(train_chunks, point, model, chosen)
+    steps, starts = _test_starts(tests, evaluation)
     return figure_images(
         fitted, tests, starts[0], image_steps, fig4_steps, steps["burn_in"], steps["predict_steps"]
     )
