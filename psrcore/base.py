@@ -259,7 +259,14 @@ class SequenceModel(ABC):
         return (predictions[None], *rest)
 
     def filter_predictors(
-        self, trajectory, predictors, *, state=None, on_invalid="raise", return_restarts=False
+        self,
+        trajectory,
+        predictors,
+        *,
+        state=None,
+        on_invalid="raise",
+        return_restarts=False,
+        return_states=False,
     ):
         """:meth:`filter_predict` for several predict options from one prior per step.
 
@@ -271,12 +278,15 @@ class SequenceModel(ABC):
             ``{"expected": {"mode": "expected"}, "map": {"mode": "map"}}``).
         state, on_invalid, return_restarts
             As in :meth:`filter`.
+        return_states : bool, default=False
+            Return every step's state instead of the last one.
 
         Returns
         -------
         predictions : dict of name to ndarray of shape (n_steps, n_features)
         state : ndarray
-            The state after the last step.
+            The state after the last step; with ``return_states`` the state after every
+            step, shape (n_steps, n_state), as :meth:`filter` gives it.
         restarted : ndarray of bool of shape (n_steps,)
             Only if ``return_restarts``.
         """
@@ -286,6 +296,7 @@ class SequenceModel(ABC):
         restarts = np.zeros(len(trajectory), dtype=bool)
         with self._step_context():
             state = self._start(state)
+            states = np.empty((len(trajectory), len(state)))
             steps = zip(trajectory.actions, trajectory.observations, strict=True)
             for t, (action, observation) in enumerate(steps):
                 try:
@@ -297,8 +308,10 @@ class SequenceModel(ABC):
                     if not restart:
                         raise
                     state, restarts[t] = self.initial_state(), True
+                states[t] = state
         predictions = {name: _stack_rows(values) for name, values in rows.items()}
-        return (predictions, state, restarts) if return_restarts else (predictions, state)
+        result = (predictions, states if return_states else state)
+        return (*result, restarts) if return_restarts else result
 
     def predict_sequence(self, state, actions, **options):
         """Predictions from actions alone: each step's observation is marginalised out.

@@ -128,7 +128,14 @@ class _Regressor(SequenceModel, RegressorMixin, BaseEstimator):
         return _EMPTY_STATE.copy()
 
     def filter_predictors(
-        self, trajectory, predictors, *, state=None, on_invalid="raise", return_restarts=False
+        self,
+        trajectory,
+        predictors,
+        *,
+        state=None,
+        on_invalid="raise",
+        return_restarts=False,
+        return_states=False,
     ):
         """Predictions of every step at once: one regression of the actions (no history).
 
@@ -146,7 +153,8 @@ class _Regressor(SequenceModel, RegressorMixin, BaseEstimator):
         if not unseen.all():
             seen = self._regress(self._inputs(actions[~unseen]))
             predictions[~unseen] = seen.reshape(len(seen), -1)
-        result = ({name: predictions for name in predictors}, self.initial_state())
+        states = np.empty((len(trajectory), 0)) if return_states else self.initial_state()
+        result = ({name: predictions for name in predictors}, states)
         return (*result, unseen) if return_restarts else result
 
     def predict_sequence(self, state, actions):

@@ -7,7 +7,13 @@ cannot mend an observation the model gives no weight (:class:`UnseenObservationE
 malformed argument.
 """
 
-__all__ = ["InvalidStateError", "SelectionError", "UnseenActionError", "UnseenObservationError"]
+__all__ = [
+    "InvalidStateError",
+    "POMDPFileError",
+    "SelectionError",
+    "UnseenActionError",
+    "UnseenObservationError",
+]
 
 
 class InvalidStateError(ValueError):
@@ -29,3 +35,13 @@ class UnseenObservationError(ValueError):
 
 class SelectionError(ValueError):
     """Validation scores cannot pick a candidate (none finite, none or several chosen)."""
+
+
+class POMDPFileError(ValueError):
+    """A malformed Cassandra ``.POMDP`` file (:mod:`psrcore.domains.pomdp_file`).
+
+    The message names the source, the line number and the offending token. Raised for a
+    syntax error, an unknown name or an index out of range, a probability outside [0, 1], a
+    missing ``states:``, ``actions:`` or ``observations:`` header, and a distribution (a row
+    of T or O, or the start) that does not sum to one.
+    """

@@ -23,6 +23,57 @@ TINY = {
         "fig7": {"n_objects": 10, "trials": 2},
         "bench": {"n_objects": 10, "beliefs": 3, "reference_beliefs": 1},
     },
+    "compare": {
+        "worlds": ["tiger", "inhand", "wam"],
+        "models": [
+            "tpsr_string",
+            "tpsr_rbf",
+            "hsepsr",
+            "kernel_regression",
+            "nn",
+            "memoryless",
+            "exact",
+        ],
+        "seeds": [0],
+        "tune": {"rank": [2, 3]},
+        "knn": {"k": 2, "n_queries": 50},
+        "pomdp": {
+            "train_sizes": [300, 600],
+            "data": {
+                "seed": 40,
+                "validation_seed": 41,
+                "test_seed": 42,
+                "validation_steps": 100,
+                "test_steps": 100,
+            },
+            "segment_steps": 50,
+            "model": {"window": 2, "n_centers": 30, "hsepsr_rank": 30, "test_length": 1},
+        },
+        "inhand": {
+            "train_sizes": [40],
+            "segment_steps": 6,
+            "model": {
+                "window": 3,
+                "n_centers": 12,
+                "n_symbols": 4,
+                "n_observation_centers": 4,
+                "hsepsr_rank": 20,
+            },
+        },
+        "wam": {
+            "train_sizes": [100],
+            "segment_steps": 10,
+            "max_segments": 3,
+            "model": {
+                "window": 2,
+                "n_centers": 12,
+                "n_symbols": 4,
+                "n_observation_centers": 4,
+                "action_symbols": 4,
+                "hsepsr_rank": 20,
+            },
+        },
+    },
     "inhand": {
         "world": {},
         "data": {
@@ -120,7 +171,15 @@ TINY = {
     },
 }
 # columns and metrics that measure time or memory, which differ between any two runs
-TIMING = {"wall_s", "max_rss_mb", "cpu_s", "planning_time_per_trial_s", "seconds"}
+TIMING = {
+    "wall_s",
+    "max_rss_mb",
+    "cpu_s",
+    "planning_time_per_trial_s",
+    "seconds",
+    "fit_seconds",
+    "ms_per_step",
+}
 
 
 def make_workdir(root, config):

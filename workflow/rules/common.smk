@@ -12,13 +12,19 @@ from psrcore.selection import candidate_grid
 EXPERIMENTS = {}
 
 
-def register_experiment(declaration, space, targets, validation_space=None):
-    """Plug an experiment into `rule all`, the run index, the report and selection."""
+def register_experiment(
+    declaration, space, targets, validation_space=None, split_data=None
+):
+    """Plug an experiment into `rule all`, the run index, the report and selection.
+
+    ``split_data`` (split -> data files) lets other experiments read its data.
+    """
     EXPERIMENTS[declaration.name] = {
         "declaration": declaration,
         "space": space,
         "targets": targets,
         "validation_space": validation_space,
+        "split_data": split_data,
     }
 
 

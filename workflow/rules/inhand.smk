@@ -78,6 +78,10 @@ register_experiment(
         "results/figures/inhand_fig5_values.png",
     ],
     INHAND_VALIDATION_SPACE,
+    {
+        split: split_files("inhand", split, INHAND_SPLITS[split][1])
+        for split in ("train", "validation", "test")
+    },
 )
 
 

@@ -96,6 +96,10 @@ register_experiment(
         "results/figures/wam_fig6_one_step.png",
     ],
     WAM_VALIDATION_SPACE,
+    {
+        split: split_files("wam", split, WAM_SPLITS[split][1])
+        for split in ("train", "validation", "test")
+    },
 )
 
 

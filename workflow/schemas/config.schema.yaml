@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: psr-workbench configuration (documented key by key in config/README.md)
 type: object
 additionalProperties: false
-required: [arcube, inhand, srl, wam]
+required: [arcube, compare, inhand, srl, wam]
 
 $defs:
   n_objects:
@@ -43,6 +43,39 @@ $defs:
     minItems: 1
     uniqueItems: true
     items: {type: integer, minimum: 1}
+  compare_sizes:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    description: training sizes in steps
+    items: {type: integer, minimum: 2}
+  compare_model:
+    type: object
+    additionalProperties: false
+    required: [window, n_centers, hsepsr_rank]
+    properties:
+      window: {$ref: "#/$defs/positive_int"}
+      n_centers: {$ref: "#/$defs/positive_int"}
+      bandwidth: {type: number, exclusiveMinimum: 0}
+      decay: {type: number, exclusiveMinimum: 0, maximum: 1}
+      subsequence_length: {$ref: "#/$defs/positive_int"}
+      n_symbols: {$ref: "#/$defs/positive_int"}
+      n_observation_centers: {$ref: "#/$defs/positive_int"}
+      observation_bandwidth: {type: number, exclusiveMinimum: 0}
+      action_symbols: {$ref: "#/$defs/positive_int"}
+      hsepsr_rank: {$ref: "#/$defs/positive_int"}
+      ridge: {type: number, exclusiveMinimum: 0}
+      observation_ridge: {type: number, exclusiveMinimum: 0}
+      test_length: {$ref: "#/$defs/positive_int"}
+  compare_drake_world:
+    type: object
+    additionalProperties: false
+    required: [train_sizes, segment_steps, model]
+    properties:
+      train_sizes: {$ref: "#/$defs/compare_sizes"}
+      segment_steps: {$ref: "#/$defs/positive_int"}
+      max_segments: {$ref: "#/$defs/positive_int"}
+      model: {$ref: "#/$defs/compare_model"}
 
 properties:
   arcube:
@@ -118,6 +151,54 @@ properties:
           beliefs: {type: integer, minimum: 1}
           reference_beliefs: {type: integer, minimum: 1}
 
+  compare:
+    type: object
+    additionalProperties: false
+    description: every model on every world (issue 15); config/README.md
+    required: [worlds, models, seeds, knn, pomdp, inhand, wam]
+    properties:
+      worlds:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        description: shipped POMDP domains (psrcore/domains/pomdp/) and Drake worlds (inhand, wam)
+        items: {type: string}
+      models:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: string}
+      seeds: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/seed"}}
+      tune: {$ref: "#/$defs/tune"}
+      selection_metric: {$ref: "#/$defs/selection_metric"}
+      knn:
+        type: object
+        additionalProperties: false
+        required: [k, n_queries]
+        properties:
+          k: {$ref: "#/$defs/positive_int"}
+          n_queries: {$ref: "#/$defs/positive_int"}
+      pomdp:
+        type: object
+        additionalProperties: false
+        required: [train_sizes, data, segment_steps, model]
+        properties:
+          train_sizes: {$ref: "#/$defs/compare_sizes"}
+          segment_steps: {$ref: "#/$defs/positive_int"}
+          max_segments: {$ref: "#/$defs/positive_int"}
+          data:
+            type: object
+            additionalProperties: false
+            required: [seed, validation_seed, test_seed, validation_steps, test_steps]
+            properties:
+              seed: {$ref: "#/$defs/seed"}
+              validation_seed: {$ref: "#/$defs/seed"}
+              test_seed: {$ref: "#/$defs/seed"}
+              validation_steps: {$ref: "#/$defs/positive_int"}
+              test_steps: {$ref: "#/$defs/positive_int"}
+          model: {$ref: "#/$defs/compare_model"}
+      inhand: {$ref: "#/$defs/compare_drake_world"}
+      wam: {$ref: "#/$defs/compare_drake_world"}
   inhand:
     type: object
     additionalProperties: false

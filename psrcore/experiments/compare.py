@@ -1,0 +1,255 @@
+"""Every model on every world: one comparison matrix (issue 15).
+
+A cell of the matrix is one model (:mod:`psrcore.experiments.compare_models`) fitted to the
+first ``train_size`` training steps of one world (:mod:`psrcore.experiments.compare_worlds`)
+with one seed, then filtering every test segment from its initial state. Its metrics, all
+over the same steps (those where the model did not restart):
+
+``prediction_error``
+    One-step prediction error while filtering: the total variation between the predicted
+    distribution of o_t and the observed o_t, ``1 - p(o_t)``, for discrete observations;
+    the mean squared error over the observation's components for continuous ones.
+``normalised_error``
+    ``prediction_error`` divided by the memoryless predictor's on the same steps (1: no
+    better than knowing the action alone; below 1: the history helps).
+``tv_exact``, ``tv_exact_ratio``
+    Known POMDPs: the mean total variation ``1/2 ||p - p*||_1`` between the predicted and
+    the exact Bayes filter's distribution of o_t, and its ratio to the memoryless
+    predictor's.
+``state_knn_mse``
+    KNN-MSE (paper 002, eq. 6) of the filtered states against the ground truth after each
+    step: the hidden state (one-hot) of a POMDP, the marker angle in-hand, the joint angles
+    of the arm.
+``fit_seconds``, ``ms_per_step``
+    Wall time of the fit and of one filter step (prediction and update).
+``restart_rate``
+    Fraction of steps on which the filter restarted (:mod:`psrcore.base`).
+
+A metric a cell cannot have (no state, no exact filter, a model that cannot run on the
+world) is a NaN row whose ``reason`` says why; nothing is left out silently.
+"""
+
+import itertools
+
+import numpy as np
+import pandas as pd
+
+from psrcore.experiments.compare_models import MODELS, NO_MODEL, CannotRun, fit_model
+from psrcore.experiments.declaration import Experiment, Metric, Tunable
+from psrcore.metrics import knn_mse
+from psrcore.selection import candidate_grid
+from psrcore.utils.stats import group_intervals
+
+__all__ = ["DECLARATION", "METRICS", "run_point", "run_validation", "summarise"]
+
+EXPERIMENT = "compare"
+TPSR_MODELS = ("tpsr_string", "tpsr_rbf")
+METRICS = (
+    "prediction_error",
+    "normalised_error",
+    "tv_exact",
+    "tv_exact_ratio",
+    "state_knn_mse",
+    "fit_seconds",
+    "ms_per_step",
+    "restart_rate",
+)
+
+
+def _is_rank(value):
+    return isinstance(value, int) and not isinstance(value, bool) and value >= 1
+
+
+# the run index's columns: the metrics every cell that runs has (the others are in compare.csv)
+_INDEXED = ("normalised_error", "prediction_error", "fit_seconds", "ms_per_step", "restart_rate")
+DECLARATION = Experiment(
+    name=EXPERIMENT,
+    category="Every model on every world",
+    method_axis="model",
+    methods=MODELS,
+    point_rule="compare_point",
+    metrics=tuple(Metric(name, "scores.csv") for name in _INDEXED),
+    selection_metric="normalised_error",
+    tunables=(Tunable("rank", "model", "an integer >= 1", _is_rank, TPSR_MODELS),),
+)
+NO_STATE = "history-free model: no state"
+NO_LABELS = "the world has no ground-truth labels"
+
+
+def cannot_run(model, kind):
+    """Why ``model`` cannot run on a world of ``kind`` ("pomdp" or a Drake world), or None.
+
+    Such cells get no job; :func:`reason_rows` puts them in the table with the reason.
+    """
+    return NO_MODEL if model == "exact" and kind != "pomdp" else None
+
+
+def reason_rows(cells, seeds):
+    """Tidy rows of cells that cannot run: ``cells`` is a list of dicts of the point columns
+    (world, model, train_size) and ``reason``; one row per seed and metric."""
+    rows = []
+    for cell in cells:
+        point = {key: value for key, value in cell.items() if key != "reason"}
+        for seed, metric in itertools.product(seeds, METRICS):
+            rows.append({"experiment": EXPERIMENT, **point, "seed": seed, "metric": metric,
+                         "value": np.nan, "reason": cell["reason"]})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def _concatenated(arrays, valid):
+    return np.concatenate(arrays)[valid]
+
+
+def _step_errors(predicted, observations, discrete):
+    """Per-step error: 1 - p(o_t) (total variation to the outcome), or the mean squared error."""
+    if discrete:
+        return 1.0 - predicted[np.arange(len(observations)), observations]
+    flat = observations.reshape(len(observations), -1)
+    return np.mean((predicted - flat) ** 2, axis=1)
+
+
+def _total_variation(p, q):
+    return 0.5 * np.abs(p - q).sum(axis=1)
+
+
+def _ground_truth(labels, domain):
+    """Labels as KNN-MSE ground truth: one-hot hidden states for a POMDP, else as given."""
+    if domain is not None:
+        return np.eye(domain.n_states)[labels]
+    return labels.reshape(len(labels), -1).astype(float)
+
+
+def cell_metrics(run, reference, exact, segments, world, knn):
+    """Metric -> (value, reason) of one model's ``run`` against the references' runs.
+
+    ``reference`` is the memoryless predictor's run, ``exact`` the exact filter's (or None);
+    ``knn`` holds ``k`` and ``n_queries`` of the KNN-MSE.
+    """
+    predicted = np.concatenate(run.predictions)
+    valid = np.all(np.isfinite(predicted), axis=1)
+    observations = _concatenated([s.observations for s in segments], valid)
+    discrete = world.discrete_observations
+    error = _step_errors(predicted[valid], observations, discrete)
+    baseline = _step_errors(_concatenated(reference.predictions, valid), observations, discrete)
+    values = {
+        "prediction_error": (error.mean(), ""),
+        "normalised_error": (error.mean() / baseline.mean(), ""),
+        "ms_per_step": (1000.0 * run.seconds / run.n_steps, ""),
+        "restart_rate": (1.0 - valid.mean(), ""),
+    }
+    if exact is None:
+        values["tv_exact"] = values["tv_exact_ratio"] = (np.nan, NO_MODEL)
+    else:
+        truth = _concatenated(exact.predictions, valid)
+        distance = _total_variation(predicted[valid], truth).mean()
+        memoryless = _total_variation(_concatenated(reference.predictions, valid), truth).mean()
+        values["tv_exact"] = (distance, "")
+        values["tv_exact_ratio"] = (distance / memoryless, "")
+    values["state_knn_mse"] = _state_quality(run, segments, world, valid, knn)
+    return values
+
+
+def _state_quality(run, segments, world, valid, knn):
+    if run.states is None:
+        return np.nan, NO_STATE
+    if segments[0].labels is None:
+        return np.nan, NO_LABELS
+    states = np.concatenate(run.states)[valid]
+    truth = _ground_truth(_concatenated([s.labels for s in segments], valid), world.domain)
+    n_queries = min(knn["n_queries"], len(states))
+    return knn_mse(states, truth, k=knn["k"], n_queries=n_queries, random_state=0), ""
+
+
+def _rows(values):
+    return pd.DataFrame(
+        [(name, *values[name]) for name in METRICS], columns=["metric", "value", "reason"]
+    )
+
+
+def evaluate_cell(model_name, world, params, seed, segments, knn):
+    """Fit ``model_name`` on ``world.train`` and score it on ``segments``: tidy rows.
+
+    Returns a DataFrame ``[metric, value, reason]``, one row per metric of :data:`METRICS`.
+    """
+    try:
+        model, fit_seconds = fit_model(model_name, world, params, seed)
+    except CannotRun as error:
+        return _rows({name: (np.nan, str(error)) for name in METRICS})
+    except ValueError as error:  # e.g. a rank above the data's numerical rank
+        reason = f"fit failed: {type(error).__name__}: {error}"
+        return _rows({name: (np.nan, reason) for name in METRICS})
+    reference_model = model
+    if model_name != "memoryless":
+        reference_model, _ = fit_model("memoryless", world, params, seed)
+    run = model.run(segments)
+    reference = run if reference_model is model else reference_model.run(segments)
+    exact = None
+    if world.domain is not None:
+        exact = fit_model("exact", world, params, seed)[0].run(segments)
+    values = cell_metrics(run, reference, exact, segments, world, knn)
+    values["fit_seconds"] = (fit_seconds, "")
+    return _rows(values)
+
+
+def _with_columns(rows, columns):
+    return pd.concat(
+        [pd.DataFrame({"experiment": EXPERIMENT, **columns}, index=rows.index), rows], axis=1
+    )
+
+
+def point_model_params(point, params, chosen):
+    """The world's model settings with the tuned values ``chosen`` (name -> value)."""
+    return DECLARATION.point_parameters(point, {"model": params}, chosen)["model"]
+
+
+def run_validation(world, point, params, knn, tune, seeds):
+    """Validation scores of every candidate of ``tune`` for one cell (rule compare_validate).
+
+    The candidates of a cell share one job (each is its own fit): a job's start-up costs
+    more than the fit of a classic domain. A candidate's score is its mean over ``seeds``,
+    so one choice serves the cell's seeds. Rows: the point's columns, the candidate's, then
+    ``metric`` and ``value``.
+    """
+    tuned = DECLARATION.tuned_names(point["model"], tune)
+    tables = []
+    for candidate in candidate_grid({name: tune[name] for name in tuned}):
+        settings = point_model_params(point, params, candidate)
+        per_seed = [
+            evaluate_cell(point["model"], world, settings, seed, world.validation, knn)
+            for seed in seeds
+        ]
+        values = np.mean([rows["value"].to_numpy(dtype=float) for rows in per_seed], axis=0)
+        rows = per_seed[0].assign(value=values)
+        tables.append(_with_columns(rows, {**DECLARATION.table_point(point), **candidate}))
+    return pd.concat(tables, ignore_index=True)
+
+
+def run_point(world, point, params, knn, chosen, seeds):
+    """One cell with its chosen values on the test segments, per seed (rule compare_point)."""
+    settings = point_model_params(point, params, chosen)
+    tables = [
+        _with_columns(
+            evaluate_cell(point["model"], world, settings, seed, world.test, knn),
+            {**DECLARATION.table_point(point), "seed": seed},
+        )
+        for seed in seeds
+    ]
+    return pd.concat(tables, ignore_index=True)
+
+
+def summarise(table):
+    """Mean and 95% t interval over seeds per world, model, training size and metric.
+
+    ``table`` is ``compare.csv`` (the method column named ``model``).
+    A metric with a reason (NaN values) keeps its reason in the summary.
+    """
+    keys = ["world", "model", "train_size", "metric"]
+    finite = table[np.isfinite(table["value"].astype(float))]
+    summary = group_intervals(finite, keys) if len(finite) else pd.DataFrame(columns=keys)
+    reasons = (
+        table[table["reason"].fillna("") != ""]
+        .groupby(keys, sort=True)["reason"]
+        .first()
+        .reset_index()
+    )
+    return pd.concat([summary, reasons], ignore_index=True).sort_values(keys, kind="stable")

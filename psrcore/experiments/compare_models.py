@@ -1,0 +1,251 @@
+"""The models of the comparison matrix, each run the same way on every world.
+
+Every model is fitted to a world's training steps and then filters each test segment from
+its initial state, predicting every observation before it arrives (the model protocol's
+``filter_predictors``, :mod:`psrcore.base`). What a model gets is encoded for it here:
+
+* discrete observations enter the HSE-PSR and the regressions one-hot (their expected
+  prediction is then a distribution over the symbols), and TPSR through its delta kernel;
+* continuous actions (the arm's 7-D joint commands) enter TPSR and the memoryless predictor
+  through k-means action symbols (:class:`~psrcore.features.Symbolizer`);
+* predictions of discrete observations are distributions over the world's symbols,
+  predictions of continuous ones are vectors.
+
+The two references are the memoryless predictor (:class:`Memoryless`, the observation's
+distribution or mean given only the action) and, where the world is a known POMDP, the exact
+Bayes filter (:class:`ExactFilter`).
+"""
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from psrcore.baselines import KernelRegression, NearestNeighbor
+from psrcore.data import Trajectory
+from psrcore.features import Symbolizer
+from psrcore.hsepsr import HSEPSR
+from psrcore.tpsr import TPSR
+
+__all__ = ["MODELS", "NO_MODEL", "REFERENCES", "CannotRun", "Run", "fit_model"]
+
+REFERENCES = ("memoryless", "exact")
+MODELS = ("tpsr_string", "tpsr_rbf", "hsepsr", "kernel_regression", "nn", *REFERENCES)
+NO_MODEL = "no exact filter: the world is simulated, not a known POMDP"
+# the kernel width of one-hot inputs: different symbols are sqrt(2) apart, so K = e^-4
+_ONE_HOT_BANDWIDTH = 0.5
+
+
+class CannotRun(Exception):
+    """A cell of the matrix that cannot run; its message is the table's ``reason``."""
+
+
+@dataclass
+class Run:
+    """One model's pass over the test segments.
+
+    ``predictions`` and ``states`` hold one array per segment (NaN rows: restarted steps);
+    ``states`` is None for a history-free model.
+    """
+
+    predictions: list
+    states: list | None
+    restarted: list
+    seconds: float
+
+    @property
+    def n_steps(self):
+        return sum(len(p) for p in self.predictions)
+
+
+def _distribution(values, n_symbols):
+    """Predicted one-hot expectations as distributions: clipped at 0, rows sum to 1."""
+    values = np.clip(np.asarray(values, dtype=float), 0.0, None)
+    padded = np.zeros((len(values), n_symbols))
+    padded[:, : values.shape[1]] = values[:, :n_symbols]
+    total = padded.sum(axis=1, keepdims=True)
+    rows = np.all(np.isfinite(padded), axis=1, keepdims=True) & (total > 0)
+    return np.where(rows, padded / np.where(total > 0, total, 1.0), np.nan)
+
+
+class _Encoding:
+    """How a model reads a world: one-hot observations, action symbols, or both as given."""
+
+    def __init__(self, world, one_hot_observations, action_symbols, seed):
+        self.n_symbols = world.n_observations if world.discrete_observations else None
+        self.one_hot = one_hot_observations and self.n_symbols is not None
+        self.symbolizer = None
+        if action_symbols and not world.discrete_actions:
+            actions = np.concatenate([t.actions for t in world.train])
+            self.symbolizer = Symbolizer(action_symbols, random_state=seed).fit(actions)
+
+    def trajectory(self, trajectory):
+        actions, observations = trajectory.actions, trajectory.observations
+        if self.symbolizer is not None:
+            actions = self.symbolizer.predict(actions)
+        if self.one_hot:
+            observations = np.eye(self.n_symbols)[observations]
+        return Trajectory(actions, observations, trajectory.labels)
+
+    def prediction(self, values):
+        if self.n_symbols is None:
+            return np.asarray(values, dtype=float)
+        return _distribution(values, self.n_symbols)
+
+
+class _ProtocolModel:
+    """A model of the protocol (:mod:`psrcore.base`) with its encoding of the world."""
+
+    def __init__(self, model, encoding, has_state=True, options=None):
+        self.model, self.encoding, self.has_state = model, encoding, has_state
+        self.options = options or {}
+
+    def fit(self, train):
+        self.model.fit([self.encoding.trajectory(t) for t in train])
+        return self
+
+    def run(self, segments):
+        predictions, states, restarted = [], [], []
+        start = time.perf_counter()
+        for segment in segments:
+            predicted, visited, restarts = self.model.filter_predictors(
+                self.encoding.trajectory(segment),
+                {"prediction": self.options},
+                on_invalid="restart",
+                return_restarts=True,
+                return_states=True,
+            )
+            predictions.append(self.encoding.prediction(predicted["prediction"]))
+            states.append(visited)
+            restarted.append(restarts)
+        seconds = time.perf_counter() - start
+        return Run(predictions, states if self.has_state else None, restarted, seconds)
+
+
+class Memoryless:
+    """The observation's distribution (discrete) or mean (continuous) given only the action.
+
+    Actions are the world's symbols or the encoding's k-means symbols; an action never seen
+    in training gets the distribution or mean over all training steps.
+    """
+
+    def __init__(self, encoding):
+        self.encoding = encoding
+
+    def fit(self, train):
+        steps = [self.encoding.trajectory(t) for t in train]
+        actions = np.concatenate([t.actions for t in steps])
+        observations = np.concatenate([t.observations for t in steps])
+        if self.encoding.n_symbols is not None:
+            observations = np.eye(self.encoding.n_symbols)[observations]
+        observations = observations.reshape(len(observations), -1).astype(float)
+        n_actions = int(actions.max()) + 1
+        counts = np.bincount(actions, minlength=n_actions).astype(float)
+        sums = np.zeros((n_actions, observations.shape[1]))
+        np.add.at(sums, actions, observations)
+        overall = observations.mean(axis=0)
+        self.table_ = np.where(counts[:, None] > 0, sums / np.maximum(counts, 1)[:, None], overall)
+        self.overall_ = overall
+        return self
+
+    def predict_actions(self, actions):
+        actions = np.asarray(actions)
+        seen = actions < len(self.table_)
+        return np.where(seen[:, None], self.table_[np.where(seen, actions, 0)], self.overall_)
+
+    def run(self, segments):
+        start = time.perf_counter()
+        encoded = [self.encoding.trajectory(s) for s in segments]
+        predictions = [self.predict_actions(s.actions) for s in encoded]
+        seconds = time.perf_counter() - start
+        restarted = [np.zeros(len(s), dtype=bool) for s in segments]
+        return Run(predictions, None, restarted, seconds)
+
+
+class ExactFilter:
+    """The Bayes filter of a known POMDP, from the long-run belief of each segment."""
+
+    def __init__(self, domain, initial_belief):
+        self.domain, self.initial_belief = domain, initial_belief
+
+    def fit(self, train):
+        return self
+
+    def run(self, segments):
+        start = time.perf_counter()
+        runs = [self.domain.filter_predict(s, self.initial_belief) for s in segments]
+        seconds = time.perf_counter() - start
+        restarted = [np.zeros(len(s), dtype=bool) for s in segments]
+        return Run([r[1] for r in runs], [r[0] for r in runs], restarted, seconds)
+
+
+def _tpsr(world, features, params, seed):
+    discrete = world.discrete_observations
+    model = TPSR(
+        rank=params["rank"],
+        window=params["window"],
+        features=features,
+        n_centers=params["n_centers"],
+        n_symbols=params.get("n_symbols", 12),
+        decay=params.get("decay", 0.5),
+        subsequence_length=params.get("subsequence_length", 3),
+        obs_kernel="delta" if discrete else "rbf",
+        bandwidth=params.get("bandwidth", "median"),
+        n_observation_centers=params.get("n_observation_centers", 12),
+        observation_bandwidth=params.get("observation_bandwidth"),
+        random_state=seed,
+    )
+    return _ProtocolModel(model, _Encoding(world, False, params.get("action_symbols"), seed))
+
+
+def _hsepsr(world, params, seed):
+    model = HSEPSR(
+        rank=params["hsepsr_rank"],
+        ridge=params.get("ridge", 1e-3),
+        observation_ridge=params.get("observation_ridge"),
+        bandwidth=_hsepsr_bandwidth(world),
+        test_length=params.get("test_length", 1),
+        random_state=seed,
+    )
+    return _ProtocolModel(model, _Encoding(world, True, None, seed))
+
+
+def _hsepsr_bandwidth(world):
+    """(action, observation) widths: the one-hot width for discrete inputs, else the median."""
+    action = _ONE_HOT_BANDWIDTH if world.discrete_actions else "median"
+    observation = _ONE_HOT_BANDWIDTH if world.discrete_observations else "median"
+    return (action, observation)
+
+
+def fit_model(name, world, params, seed):
+    """Model ``name`` fitted to ``world.train`` (list of Trajectory); returns (model, seconds).
+
+    ``params`` holds the world's model settings (rank, window, n_centers, ... see
+    config/README.md, ``compare``). Raises :class:`CannotRun` for a cell that cannot run.
+    """
+    if name == "exact" and world.domain is None:
+        raise CannotRun(NO_MODEL)
+    if name in ("tpsr_string", "tpsr_rbf"):
+        model = _tpsr(world, name.removeprefix("tpsr_"), params, seed)
+    elif name == "hsepsr":
+        model = _hsepsr(world, params, seed)
+    elif name == "kernel_regression":
+        width = _ONE_HOT_BANDWIDTH if world.discrete_actions else "median"
+        model = _ProtocolModel(
+            KernelRegression(bandwidth=width, random_state=seed),
+            _Encoding(world, True, None, seed),
+            has_state=False,
+        )
+    elif name == "nn":
+        model = _ProtocolModel(
+            NearestNeighbor(), _Encoding(world, True, None, seed), has_state=False
+        )
+    elif name == "memoryless":
+        model = Memoryless(_Encoding(world, False, params.get("action_symbols"), seed))
+    elif name == "exact":
+        model = ExactFilter(world.domain, world.initial_belief)
+    else:
+        raise ValueError(f"model={name!r} must be one of {MODELS}")
+    start = time.perf_counter()
+    model.fit(world.train)
+    return model, time.perf_counter() - start

@@ -1,0 +1,169 @@
+"""The worlds of the comparison matrix: their splits, as the models of the matrix read them.
+
+A world is three lists of :class:`~psrcore.data.Trajectory` (train, validation, test) and,
+where it is a known POMDP (:mod:`psrcore.domains.pomdp_file`), the exact Bayes filter:
+
+* a classic POMDP domain: one long training trajectory under the uniform random policy, and
+  validation and test trajectories of the same policy from their own seeds, cut into
+  segments; every segment starts at the long-run state distribution, so the exact filter
+  that reads only the segment starts there (:func:`long_run_belief`), as the learned models
+  start at their stationary states (TPSR eq. 12, HSE-PSR eq. 17);
+* the in-hand world (paper 000): the recorded exploration episodes and the held-out
+  sequences of ``envs_drake.inhand`` (discrete pushes, 6-D haptic observations, labels the
+  marker angle);
+* the arm world (paper 001): the babbling chunks of ``envs_drake.wam`` (7-D joint commands,
+  depth images, labels the joint angles), the held-out chunks cut into segments.
+
+Training sizes are steps: :func:`training_prefix` keeps the first ``n`` steps in order.
+"""
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from psrcore.data import Trajectory, load_trajectories
+from psrcore.domains.pomdp_file import load_domain
+from psrcore.experiments.wam import load_chunk
+
+__all__ = [
+    "DRAKE_WORLDS",
+    "World",
+    "load_world",
+    "long_run_belief",
+    "pomdp_world",
+    "segments",
+    "training_prefix",
+]
+
+DRAKE_WORLDS = ("inhand", "wam")
+
+_CESARO_STEPS = 2000
+
+
+@dataclass(frozen=True)
+class World:
+    """The splits of one world of the matrix.
+
+    ``domain`` is the known POMDP (None for the Drake worlds) and ``initial_belief`` the
+    belief its exact filter starts each segment from.
+    """
+
+    name: str
+    train: list
+    validation: list
+    test: list
+    domain: object = None
+    initial_belief: np.ndarray | None = None
+
+    def with_train(self, train):
+        """The same world with other training trajectories (a training-size prefix)."""
+        return replace(self, train=train)
+
+    @property
+    def discrete_observations(self):
+        return self.train[0].discrete
+
+    @property
+    def discrete_actions(self):
+        return self.train[0].discrete_actions
+
+    @property
+    def n_observations(self):
+        """Observation symbols (discrete worlds): the domain's, else those seen in any split."""
+        if self.domain is not None:
+            return self.domain.n_observations
+        return 1 + max(int(t.observations.max()) for t in self.train + self.test)
+
+
+def long_run_belief(domain, policy=None):
+    """Cesaro mean of the state distribution from ``domain.start`` under a blind policy.
+
+    ``P = sum_a pi(a) T[a]``; the mean of ``start P^k`` over k = 1..2000 is the long-run
+    fraction of time in each state (the stationary distribution of an ergodic chain, and the
+    right average for periodic ones), i.e. the belief about the state at a random time.
+    """
+    pi = np.full(domain.n_actions, 1.0 / domain.n_actions) if policy is None else policy
+    chain = np.einsum("a,ast->st", pi, domain.T)
+    belief, total = np.asarray(domain.start, dtype=float), np.zeros(domain.n_states)
+    for _ in range(_CESARO_STEPS):
+        belief = belief @ chain
+        total += belief
+    return total / _CESARO_STEPS
+
+
+def segments(trajectories, length, max_segments=None):
+    """Consecutive non-overlapping pieces of ``length`` steps (a shorter tail is dropped).
+
+    With ``max_segments`` only the first that many are kept.
+    """
+    pieces = []
+    for trajectory in trajectories:
+        for start in range(0, len(trajectory) - length + 1, length):
+            pieces.append(_piece(trajectory, start, start + length))
+    if not pieces:
+        raise ValueError(f"no trajectory holds a segment of {length} steps")
+    return pieces if max_segments is None else pieces[:max_segments]
+
+
+def _piece(trajectory, start, stop):
+    labels = None if trajectory.labels is None else trajectory.labels[start:stop]
+    return Trajectory(trajectory.actions[start:stop], trajectory.observations[start:stop], labels)
+
+
+def training_prefix(trajectories, n_steps):
+    """The first ``n_steps`` steps of ``trajectories`` in order (the last one used is cut)."""
+    available = sum(len(t) for t in trajectories)
+    if not 1 <= n_steps <= available:
+        raise ValueError(f"train_size={n_steps} must be in [1, {available}] (training steps)")
+    prefix, missing = [], n_steps
+    for trajectory in trajectories:
+        if missing <= 0:
+            break
+        take = min(missing, len(trajectory))
+        prefix.append(_piece(trajectory, 0, take))
+        missing -= take
+    return prefix
+
+
+def pomdp_world(name, domain, splits, segment_steps):
+    """A classic domain's :class:`World` from its sampled splits (rule compare_simulate).
+
+    ``splits`` maps train / validation / test to one long trajectory each; validation and
+    test are cut into segments of ``segment_steps``.
+    """
+    return World(
+        name=name,
+        train=[splits["train"]],
+        validation=segments([splits["validation"]], segment_steps),
+        test=segments([splits["test"]], segment_steps),
+        domain=domain,
+        initial_belief=long_run_belief(domain),
+    )
+
+
+def _drake_split(kind, paths):
+    if kind == "wam":
+        return [load_chunk(path)[0] for path in paths]
+    return [t for path in paths for t in load_trajectories(path)]
+
+
+def load_world(name, kind, files, settings):
+    """The :class:`World` ``name`` from its data files (split -> list of paths).
+
+    ``kind`` is "pomdp" (a shipped domain sampled by rule compare_simulate) or one of
+    :data:`DRAKE_WORLDS`; ``settings`` is the config section of the kind (``segment_steps``
+    and, optionally, ``max_segments`` of the validation and test splits).
+    """
+    length, most = settings["segment_steps"], settings.get("max_segments")
+    if kind == "pomdp":
+        splits = {split: load_trajectories(paths[0])[0] for split, paths in files.items()}
+        return pomdp_world(name, load_domain(name), splits, length)
+    if kind not in DRAKE_WORLDS:
+        raise ValueError(f"kind={kind!r} must be 'pomdp' or one of {DRAKE_WORLDS}")
+    loaded = {split: _drake_split(kind, paths) for split, paths in files.items()}
+    return World(
+        name=name,
+        train=loaded["train"],
+        validation=segments(loaded["validation"], length, most),
+        test=segments(loaded["test"], length, most),
+    )

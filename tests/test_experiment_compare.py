@@ -1,0 +1,178 @@
+"""The comparison matrix's cells against known answers: exact filters, references, reasons."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from psrcore.data import Trajectory
+from psrcore.domains.pomdp_file import load_domain
+from psrcore.experiments import compare
+from psrcore.experiments.compare_models import NO_MODEL, Memoryless, _Encoding, fit_model
+from psrcore.experiments.compare_worlds import (
+    World,
+    long_run_belief,
+    pomdp_world,
+    segments,
+    training_prefix,
+)
+from psrcore.utils import make_rng
+
+KNN = {"k": 3, "n_queries": 300}
+PARAMS = {"window": 2, "n_centers": 60, "rank": 2, "hsepsr_rank": 50, "test_length": 1}
+
+
+def _domain_world(name, n_train):
+    domain = load_domain(name)
+    splits = {
+        split: domain.sample(n, make_rng(seed))
+        for split, (seed, n) in {
+            "train": (1, n_train),
+            "validation": (2, 600),
+            "test": (3, 1500),
+        }.items()
+    }
+    return pomdp_world(name, domain, splits, segment_steps=50)
+
+
+@pytest.fixture(scope="module")
+def tiger():
+    return _domain_world("tiger", 20000)
+
+
+@pytest.fixture(scope="module")
+def cheese():
+    return _domain_world("cheese", 20000)
+
+
+def _values(rows):
+    return dict(zip(rows["metric"], rows["value"], strict=True))
+
+
+def _reasons(rows):
+    return dict(zip(rows["metric"], rows["reason"], strict=True))
+
+
+def test_long_run_belief_of_a_two_state_chain_is_its_stationary_distribution():
+    # P(0 -> 1) = 0.3, P(1 -> 0) = 0.1: stationary (0.25, 0.75), whatever the action
+    class Chain:
+        n_states, n_actions = 2, 2
+        start = np.array([1.0, 0.0])
+        T = np.array([[[0.7, 0.3], [0.1, 0.9]]] * 2)
+
+    np.testing.assert_allclose(long_run_belief(Chain()), [0.25, 0.75], atol=2e-3)
+
+
+def test_segments_and_training_prefix_cut_in_order():
+    long = Trajectory(np.arange(10) % 2, np.arange(10) % 3, labels=np.arange(10))
+    pieces = segments([long, long], 4)
+    assert [p.labels.tolist() for p in pieces] == [[0, 1, 2, 3], [4, 5, 6, 7]] * 2
+    assert len(segments([long], 4, max_segments=1)) == 1
+    prefix = training_prefix([long, long], 13)
+    assert [len(p) for p in prefix] == [10, 3]
+    with pytest.raises(ValueError, match="train_size=21"):
+        training_prefix([long, long], 21)
+    with pytest.raises(ValueError, match="segment of 11 steps"):
+        segments([long], 11)
+
+
+def test_exact_filter_is_at_zero_distance_and_memoryless_at_ratio_one(tiger):
+    exact = _values(compare.evaluate_cell("exact", tiger, PARAMS, 0, tiger.test, KNN))
+    assert exact["tv_exact"] == pytest.approx(0.0, abs=1e-12)
+    assert exact["restart_rate"] == 0.0
+    # listening informs about the tiger: the exact filter beats the action alone
+    assert exact["normalised_error"] < 0.99
+    memoryless = _values(compare.evaluate_cell("memoryless", tiger, PARAMS, 0, tiger.test, KNN))
+    assert memoryless["normalised_error"] == pytest.approx(1.0)
+    assert memoryless["tv_exact_ratio"] == pytest.approx(1.0)
+
+
+def test_memoryless_of_tiger_is_the_per_action_frequency(tiger):
+    model = Memoryless(_Encoding(tiger, False, None, 0)).fit(tiger.train)
+    train = tiger.train[0]
+    listen = tiger.domain.actions.index("listen")
+    at_listen = train.observations[train.actions == listen]
+    expected = np.bincount(at_listen, minlength=2) / len(at_listen)
+    np.testing.assert_allclose(model.table_[listen], expected)
+
+
+@pytest.mark.parametrize("model", ["tpsr_string", "tpsr_rbf", "hsepsr"])
+def test_psrs_on_cheese_are_far_closer_to_the_exact_filter_than_memoryless(cheese, model):
+    params = {**PARAMS, "rank": 8, "n_centers": 150, "test_length": 2, "bandwidth": 1.0}
+    rows = compare.evaluate_cell(model, cheese, params, 0, cheese.test, KNN)
+    values = _values(rows)
+    assert values["tv_exact_ratio"] < 0.5, values
+    assert values["normalised_error"] < 1.0
+    assert np.isfinite(values["state_knn_mse"]) and values["fit_seconds"] > 0
+
+
+def test_predictions_of_discrete_observations_are_distributions(tiger):
+    for name in ("hsepsr", "kernel_regression", "nn", "tpsr_rbf"):
+        model, _ = fit_model(name, tiger, PARAMS, 0)
+        run = model.run(tiger.test[:3])
+        predicted = np.concatenate(run.predictions)
+        finite = predicted[np.all(np.isfinite(predicted), axis=1)]
+        assert finite.shape[1] == tiger.domain.n_observations
+        np.testing.assert_allclose(finite.sum(axis=1), 1.0, err_msg=name)
+        assert (finite >= 0).all()
+
+
+def test_history_free_models_and_unknown_worlds_have_reasons_not_gaps(tiger):
+    rows = compare.evaluate_cell("nn", tiger, PARAMS, 0, tiger.test, KNN)
+    assert np.isnan(_values(rows)["state_knn_mse"])
+    assert _reasons(rows)["state_knn_mse"] == compare.NO_STATE
+    simulated = World("sim", tiger.train, tiger.validation, tiger.test)
+    rows = compare.evaluate_cell("exact", simulated, PARAMS, 0, simulated.test, KNN)
+    assert rows["value"].isna().all() and (rows["reason"] == NO_MODEL).all()
+    assert compare.cannot_run("exact", "wam") == NO_MODEL
+    assert compare.cannot_run("exact", "pomdp") is None
+    cells = [{"world": "wam", "model": "exact", "train_size": 10, "reason": NO_MODEL}]
+    table = compare.reason_rows(cells, seeds=[0, 1])
+    assert len(table) == 2 * len(compare.METRICS) and table["value"].isna().all()
+    assert sorted(set(table["seed"])) == [0, 1]
+
+
+def _continuous_world(rng, n_steps=600):
+    """A linear system driven by 2-D actions, observed in noise: memory helps."""
+
+    def trajectory(n):
+        actions = rng.normal(size=(n, 2))
+        state, observations = np.zeros(2), np.empty((n, 2))
+        for t, action in enumerate(actions):
+            state = 0.9 * state + 0.5 * action
+            observations[t] = state + 0.1 * rng.normal(size=2)
+        return Trajectory(actions, observations, labels=observations.copy())
+
+    train = [trajectory(n_steps)]
+    return World("linear", train, segments([trajectory(200)], 50), segments([trajectory(200)], 50))
+
+
+def test_continuous_actions_enter_tpsr_and_memoryless_as_symbols():
+    world = _continuous_world(np.random.default_rng(0))
+    params = {**PARAMS, "rank": 3, "action_symbols": 4, "n_symbols": 4, "n_observation_centers": 6}
+    rows = compare.evaluate_cell("tpsr_string", world, params, 0, world.test, KNN)
+    values, reasons = _values(rows), _reasons(rows)
+    assert np.isfinite(values["normalised_error"]) and values["prediction_error"] > 0
+    assert reasons["tv_exact"] == NO_MODEL
+    model, _ = fit_model("memoryless", world, params, 0)
+    encoding = model.encoding
+    symbols = encoding.symbolizer.predict(world.train[0].actions)
+    expected = world.train[0].observations[symbols == 0].mean(axis=0)
+    np.testing.assert_allclose(model.table_[0], expected)
+
+
+def test_summary_keeps_reasons_and_averages_over_seeds():
+    rows = pd.DataFrame(
+        {
+            "world": "w",
+            "model": ["m", "m", "m", "m"],
+            "train_size": 10,
+            "seed": [0, 1, 0, 1],
+            "metric": ["normalised_error", "normalised_error", "tv_exact", "tv_exact"],
+            "value": [0.2, 0.4, np.nan, np.nan],
+            "reason": [np.nan, np.nan, NO_MODEL, NO_MODEL],
+        }
+    )
+    summary = compare.summarise(rows)
+    error = summary[summary["metric"] == "normalised_error"].iloc[0]
+    assert error["mean"] == pytest.approx(0.3) and error["n"] == 2
+    assert summary.loc[summary["metric"] == "tv_exact", "reason"].iloc[0] == NO_MODEL

@@ -1,0 +1,228 @@
+# Every model on every world (issue 15): classic POMDP domains (psrcore/domains/pomdp/) and
+# the two Drake worlds (the in-hand and arm data of their experiments), one matrix.
+# TPSR ranks are chosen on the validation segments (compare_validate, then select).
+import zlib
+
+from psrcore.domains.pomdp_file import DOMAINS as POMDP_DOMAINS
+from psrcore.experiments.compare import DECLARATION as COMPARE_DECLARATION
+from psrcore.experiments.compare import cannot_run
+from psrcore.experiments.compare_worlds import DRAKE_WORLDS
+
+COMPARE = config["compare"]
+COMPARE_POMDP = COMPARE["pomdp"]
+COMPARE_DECLARATION.check_config(COMPARE)
+for _world in COMPARE["worlds"]:
+    require_member(
+        "compare.worlds", _world, "the shipped domains and Drake worlds",
+        [*POMDP_DOMAINS, *DRAKE_WORLDS],
+    )  # fmt: skip
+for _model in COMPARE["models"]:
+    require_member("compare.models", _model, "the models", COMPARE_DECLARATION.methods)
+COMPARE_KIND = {w: w if w in DRAKE_WORLDS else "pomdp" for w in COMPARE["worlds"]}
+COMPARE_SPLITS = {
+    "train": (COMPARE_POMDP["data"]["seed"], max(COMPARE_POMDP["train_sizes"])),
+    "validation": (
+        COMPARE_POMDP["data"]["validation_seed"],
+        COMPARE_POMDP["data"]["validation_steps"],
+    ),
+    "test": (COMPARE_POMDP["data"]["test_seed"], COMPARE_POMDP["data"]["test_steps"]),
+}
+check_splits(
+    "compare", {split: (seed, 1) for split, (seed, _) in COMPARE_SPLITS.items()}
+)
+# the data files of each world: its own samples, or a Drake experiment's splits (looked up
+# when a job needs them: inhand.smk and wam.smk are included after this file)
+COMPARE_DATA = lambda wildcards: (
+    {
+        split: [f"results/compare/data/{wildcards.world}/{split}.npz"]
+        for split in COMPARE_SPLITS
+    }
+    if COMPARE_KIND[wildcards.world] == "pomdp"
+    else EXPERIMENTS[COMPARE_KIND[wildcards.world]]["split_data"]
+)
+_compare_cells = [
+    (world, model, train_size)
+    for world, kind in COMPARE_KIND.items()
+    for model in COMPARE["models"]
+    for train_size in COMPARE[kind]["train_sizes"]
+]
+# a cell that cannot run gets no job, only its rows with the reason (rule compare_tables)
+COMPARE_SKIPPED = [
+    {"world": w, "model": m, "train_size": n, "reason": reason}
+    for w, m, n in _compare_cells
+    if (reason := cannot_run(m, COMPARE_KIND[w]))
+]
+_compare_columns = ["world", "model", "train_size"]
+# one job per cell runs every seed (a classic domain's fit is shorter than a job's start)
+COMPARE_SPACE = sweep_space(
+    [cell for cell in _compare_cells if not cannot_run(cell[1], COMPARE_KIND[cell[0]])],
+    _compare_columns,
+)
+# the cells that tune: one validation job each scores every candidate (compare.run_validation)
+COMPARE_VALIDATION_SPACE = sweep_space(
+    [
+        cell
+        for cell in COMPARE_SPACE.dataframe.itertuples(index=False)
+        if COMPARE_DECLARATION.tuned_names(cell.model, COMPARE.get("tune", {}))
+    ],
+    _compare_columns,
+)
+COMPARE_POINT = COMPARE_SPACE.wildcard_pattern
+COMPARE_CATEGORY = COMPARE_DECLARATION.category
+register_experiment(
+    COMPARE_DECLARATION,
+    COMPARE_SPACE,
+    [
+        "results/tables/compare.csv",
+        "results/tables/compare_summary.md",
+        "results/tables/compare_selection.csv",
+        "results/figures/compare_heatmap.png",
+        "results/figures/compare_learning_curves.png",
+    ],
+    COMPARE_VALIDATION_SPACE,
+)
+
+
+wildcard_constraints:
+    world="|".join(COMPARE["worlds"]),
+    model="|".join(COMPARE_DECLARATION.methods),
+
+
+rule compare:
+    input:
+        EXPERIMENTS["compare"]["targets"],
+
+
+rule compare_simulate:
+    output:
+        data="results/compare/data/{world}/{split}.npz",
+        sidecar="results/compare/data/{world}/{split}.json",
+    log:
+        "results/logs/compare_simulate/{world}/{split}.log",
+    benchmark:
+        "results/benchmarks/compare_simulate/{world}/{split}.tsv"
+    conda:
+        "../envs/psrcore.yaml"
+    threads: 1
+    params:
+        domain="{world}",
+        # one stream per domain and split: the split's seed and a hash of the domain name
+        seed=lambda wildcards: COMPARE_SPLITS[wildcards.split][0],
+        stream=lambda wildcards: zlib.crc32(wildcards.world.encode()),
+        n_steps=lambda wildcards: COMPARE_SPLITS[wildcards.split][1],
+    script:
+        "../scripts/compare_simulate.py"
+
+
+rule compare_validate:
+    input:
+        unpack(COMPARE_DATA),
+    output:
+        scores=f"results/compare/validation/{COMPARE_VALIDATION_SPACE.wildcard_pattern}/scores.csv",
+        params=f"results/compare/validation/{COMPARE_VALIDATION_SPACE.wildcard_pattern}/params.json",
+    log:
+        f"results/logs/compare_validate/{COMPARE_VALIDATION_SPACE.wildcard_pattern}.log",
+    benchmark:
+        f"results/benchmarks/compare_validate/{COMPARE_VALIDATION_SPACE.wildcard_pattern}.tsv"
+    conda:
+        "../envs/psrcore.yaml"
+    threads: 1
+    resources:
+        **get_resources("compare_validate"),
+    params:
+        point=COMPARE_VALIDATION_SPACE.instance,
+        kind=lambda wildcards: COMPARE_KIND[wildcards.world],
+        settings=lambda wildcards: COMPARE[COMPARE_KIND[wildcards.world]],
+        knn=COMPARE["knn"],
+        tune=COMPARE.get("tune", {}),
+        seeds=COMPARE["seeds"],
+    script:
+        "../scripts/compare_validate.py"
+
+
+rule compare_point:
+    input:
+        unpack(COMPARE_DATA),
+        selection="results/tables/compare_selection.csv",
+    output:
+        scores=f"results/compare/{COMPARE_POINT}/scores.csv",
+        params=f"results/compare/{COMPARE_POINT}/params.json",
+    log:
+        f"results/logs/compare_point/{COMPARE_POINT}.log",
+    benchmark:
+        f"results/benchmarks/compare_point/{COMPARE_POINT}.tsv"
+    conda:
+        "../envs/psrcore.yaml"
+    threads: 1
+    resources:
+        **get_resources("compare_point"),
+    params:
+        point=COMPARE_SPACE.instance,
+        kind=lambda wildcards: COMPARE_KIND[wildcards.world],
+        settings=lambda wildcards: COMPARE[COMPARE_KIND[wildcards.world]],
+        knn=COMPARE["knn"],
+        tune=COMPARE.get("tune", {}),
+        seeds=COMPARE["seeds"],
+    script:
+        "../scripts/compare_point.py"
+
+
+rule compare_tables:
+    input:
+        scores=point_files("compare", "scores.csv", COMPARE_SPACE),
+    output:
+        table=report(
+            "results/tables/compare.csv",
+            caption="../report/compare_tables.rst",
+            category=COMPARE_CATEGORY,
+            subcategory="Tables",
+            labels={"table": "compare"},
+        ),
+        summary=report(
+            "results/tables/compare_summary.csv",
+            caption="../report/compare_tables.rst",
+            category=COMPARE_CATEGORY,
+            subcategory="Tables",
+            labels={"table": "compare_summary"},
+        ),
+        summary_md="results/tables/compare_summary.md",
+    log:
+        "results/logs/compare_tables.log",
+    conda:
+        "../envs/psrcore.yaml"
+    threads: 1
+    params:
+        skipped=COMPARE_SKIPPED,
+        seeds=COMPARE["seeds"],
+    script:
+        "../scripts/compare_tables.py"
+
+
+rule compare_figures:
+    input:
+        summary="results/tables/compare_summary.csv",
+    output:
+        heatmap=report(
+            "results/figures/compare_heatmap.png",
+            caption="../report/compare_heatmap.rst",
+            category=COMPARE_CATEGORY,
+            subcategory="Figures",
+            labels={"figure": "heatmap"},
+        ),
+        curves=report(
+            "results/figures/compare_learning_curves.png",
+            caption="../report/compare_learning_curves.rst",
+            category=COMPARE_CATEGORY,
+            subcategory="Figures",
+            labels={"figure": "learning curves"},
+        ),
+    log:
+        "results/logs/compare_figures.log",
+    conda:
+        "../envs/psrcore.yaml"
+    threads: 1
+    params:
+        models=COMPARE["models"],
+        worlds=COMPARE["worlds"],
+    script:
+        "../scripts/compare_figures.py"
