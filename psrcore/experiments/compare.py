@@ -12,6 +12,12 @@ over the same steps (those where the model did not restart):
 ``normalised_error``
     ``prediction_error`` divided by the memoryless predictor's on the same steps (1: no
     better than knowing the action alone; below 1: the history helps).
+``normalised_squared_error``
+    The squared error between the prediction and the observation (one-hot for discrete
+    observations: the Brier score), divided by the memoryless predictor's. A proper score:
+    its expectation is smallest for the true predictive distribution, which ``1 - p(o_t)``
+    does not reward (it favours putting all mass on the likeliest symbol), so it is the one
+    that selects on validation.
 ``tv_exact``, ``tv_exact_ratio``
     Known POMDPs: the mean total variation ``1/2 ||p - p*||_1`` between the predicted and
     the exact Bayes filter's distribution of o_t, and its ratio to the memoryless
@@ -47,6 +53,7 @@ TPSR_MODELS = ("tpsr_string", "tpsr_rbf")
 METRICS = (
     "prediction_error",
     "normalised_error",
+    "normalised_squared_error",
     "tv_exact",
     "tv_exact_ratio",
     "state_knn_mse",
@@ -61,7 +68,14 @@ def _is_rank(value):
 
 
 # the run index's columns: the metrics every cell that runs has (the others are in compare.csv)
-_INDEXED = ("normalised_error", "prediction_error", "fit_seconds", "ms_per_step", "restart_rate")
+_INDEXED = (
+    "normalised_error",
+    "normalised_squared_error",
+    "prediction_error",
+    "fit_seconds",
+    "ms_per_step",
+    "restart_rate",
+)
 DECLARATION = Experiment(
     name=EXPERIMENT,
     category="Every model on every world",
@@ -69,7 +83,7 @@ DECLARATION = Experiment(
     methods=MODELS,
     point_rule="compare_point",
     metrics=tuple(Metric(name, "scores.csv") for name in _INDEXED),
-    selection_metric="normalised_error",
+    selection_metric="normalised_squared_error",
     tunables=(Tunable("rank", "model", "an integer >= 1", _is_rank, TPSR_MODELS),),
 )
 NO_STATE = "history-free model: no state"
@@ -104,6 +118,13 @@ def _step_errors(predicted, observations, discrete):
     """Per-step error: 1 - p(o_t) (total variation to the outcome), or the mean squared error."""
     if discrete:
         return 1.0 - predicted[np.arange(len(observations)), observations]
+    return _squared_errors(predicted, observations, discrete)
+
+
+def _squared_errors(predicted, observations, discrete):
+    """Per-step squared error to the observation, one-hot if discrete (the Brier score)."""
+    if discrete:
+        observations = np.eye(predicted.shape[1])[observations]
     flat = observations.reshape(len(observations), -1)
     return np.mean((predicted - flat) ** 2, axis=1)
 
@@ -129,11 +150,15 @@ def cell_metrics(run, reference, exact, segments, world, knn):
     valid = np.all(np.isfinite(predicted), axis=1)
     observations = _concatenated([s.observations for s in segments], valid)
     discrete = world.discrete_observations
+    memoryless = _concatenated(reference.predictions, valid)
     error = _step_errors(predicted[valid], observations, discrete)
-    baseline = _step_errors(_concatenated(reference.predictions, valid), observations, discrete)
+    baseline = _step_errors(memoryless, observations, discrete)
+    squared = _squared_errors(predicted[valid], observations, discrete)
+    squared_baseline = _squared_errors(memoryless, observations, discrete)
     values = {
         "prediction_error": (error.mean(), ""),
         "normalised_error": (error.mean() / baseline.mean(), ""),
+        "normalised_squared_error": (squared.mean() / squared_baseline.mean(), ""),
         "ms_per_step": (1000.0 * run.seconds / run.n_steps, ""),
         "restart_rate": (1.0 - valid.mean(), ""),
     }
@@ -142,9 +167,9 @@ def cell_metrics(run, reference, exact, segments, world, knn):
     else:
         truth = _concatenated(exact.predictions, valid)
         distance = _total_variation(predicted[valid], truth).mean()
-        memoryless = _total_variation(_concatenated(reference.predictions, valid), truth).mean()
+        reference_distance = _total_variation(memoryless, truth).mean()
         values["tv_exact"] = (distance, "")
-        values["tv_exact_ratio"] = (distance / memoryless, "")
+        values["tv_exact_ratio"] = (distance / reference_distance, "")
     values["state_knn_mse"] = _state_quality(run, segments, world, valid, knn)
     return values
 

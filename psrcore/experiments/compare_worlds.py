@@ -125,20 +125,24 @@ def training_prefix(trajectories, n_steps):
     return prefix
 
 
-def pomdp_world(name, domain, splits, segment_steps):
+def _held_out(splits, length, max_segments):
+    """Validation and test segments; a split that is not given (a validation job's test) is
+    empty."""
+    return [
+        segments(splits[split], length, max_segments) if split in splits else []
+        for split in ("validation", "test")
+    ]
+
+
+def pomdp_world(name, domain, splits, segment_steps, max_segments=None):
     """A classic domain's :class:`World` from its sampled splits (rule compare_simulate).
 
     ``splits`` maps train / validation / test to one long trajectory each; validation and
     test are cut into segments of ``segment_steps``.
     """
-    return World(
-        name=name,
-        train=[splits["train"]],
-        validation=segments([splits["validation"]], segment_steps),
-        test=segments([splits["test"]], segment_steps),
-        domain=domain,
-        initial_belief=long_run_belief(domain),
-    )
+    listed = {split: [trajectory] for split, trajectory in splits.items()}
+    validation, test = _held_out(listed, segment_steps, max_segments)
+    return World(name, listed["train"], validation, test, domain, long_run_belief(domain))
 
 
 def _drake_split(kind, paths):
@@ -150,20 +154,15 @@ def _drake_split(kind, paths):
 def load_world(name, kind, files, settings):
     """The :class:`World` ``name`` from its data files (split -> list of paths).
 
-    ``kind`` is "pomdp" (a shipped domain sampled by rule compare_simulate) or one of
+    A split without files (the test split of a validation job) is empty. ``kind`` is "pomdp" (a shipped domain sampled by rule compare_simulate) or one of
     :data:`DRAKE_WORLDS`; ``settings`` is the config section of the kind (``segment_steps``
     and, optionally, ``max_segments`` of the validation and test splits).
     """
     length, most = settings["segment_steps"], settings.get("max_segments")
     if kind == "pomdp":
         splits = {split: load_trajectories(paths[0])[0] for split, paths in files.items()}
-        return pomdp_world(name, load_domain(name), splits, length)
+        return pomdp_world(name, load_domain(name), splits, length, most)
     if kind not in DRAKE_WORLDS:
         raise ValueError(f"kind={kind!r} must be 'pomdp' or one of {DRAKE_WORLDS}")
     loaded = {split: _drake_split(kind, paths) for split, paths in files.items()}
-    return World(
-        name=name,
-        train=loaded["train"],
-        validation=segments(loaded["validation"], length, most),
-        test=segments(loaded["test"], length, most),
-    )
+    return World(name, loaded["train"], *_held_out(loaded, length, most))

@@ -244,12 +244,17 @@ class StringKernelFeatures(TransformerMixin, BaseEstimator):
         return self
 
     def transform(self, X):
-        """Kernel features (n_strings, n_centers) of the strings of ``X``."""
+        """Kernel features (n_strings, n_centers) of the strings of ``X``.
+
+        Each distinct string is evaluated once (windows of discrete symbols repeat: 100,000
+        windows of a classic POMDP hold a few thousand distinct strings).
+        """
         check_is_fitted(self, "centers_")
         strings, _ = _as_padded_strings(X)
-        kernel = gap_weighted_kernel(strings, self.centers_, self.decay, self.subsequence_length)
-        if not self.normalize:
-            return kernel
-        norms = _self_kernels(strings, self.decay, self.subsequence_length)
-        scale = np.sqrt(np.outer(norms, self.center_norms_))
-        return np.divide(kernel, scale, out=np.zeros_like(kernel), where=scale > 0)
+        distinct, inverse = np.unique(strings, axis=0, return_inverse=True)
+        kernel = gap_weighted_kernel(distinct, self.centers_, self.decay, self.subsequence_length)
+        if self.normalize:
+            norms = _self_kernels(distinct, self.decay, self.subsequence_length)
+            scale = np.sqrt(np.outer(norms, self.center_norms_))
+            kernel = np.divide(kernel, scale, out=np.zeros_like(kernel), where=scale > 0)
+        return kernel[inverse.ravel()]

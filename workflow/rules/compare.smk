@@ -19,6 +19,20 @@ for _world in COMPARE["worlds"]:
 for _model in COMPARE["models"]:
     require_member("compare.models", _model, "the models", COMPARE_DECLARATION.methods)
 COMPARE_KIND = {w: w if w in DRAKE_WORLDS else "pomdp" for w in COMPARE["worlds"]}
+# training steps each Drake world records (its experiment's data section)
+_compare_drake_steps = {
+    "inhand": config["inhand"]["data"]["train_chunks"]
+    * config["inhand"]["data"]["episodes_per_chunk"]
+    * config["inhand"]["data"]["actions_per_episode"],
+    "wam": config["wam"]["data"]["train_chunks"] * config["wam"]["data"]["chunk_frames"],
+}
+for _kind, _steps in _compare_drake_steps.items():
+    for _n in COMPARE[_kind]["train_sizes"]:
+        if _kind in COMPARE_KIND.values() and _n > _steps:
+            raise ValueError(
+                f"config key compare.{_kind}.train_sizes={_n} must be <= {_steps} (the "
+                f"training steps of {_kind}.data)"
+            )
 COMPARE_SPLITS = {
     "train": (COMPARE_POMDP["data"]["seed"], max(COMPARE_POMDP["train_sizes"])),
     "validation": (
@@ -116,7 +130,8 @@ rule compare_simulate:
 
 rule compare_validate:
     input:
-        unpack(COMPARE_DATA),
+        # train and validation only: the test split never reaches selection
+        unpack(lambda wildcards: {k: v for k, v in COMPARE_DATA(wildcards).items() if k != "test"}),
     output:
         scores=f"results/compare/validation/{COMPARE_VALIDATION_SPACE.wildcard_pattern}/scores.csv",
         params=f"results/compare/validation/{COMPARE_VALIDATION_SPACE.wildcard_pattern}/params.json",

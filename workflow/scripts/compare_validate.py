@@ -10,7 +10,7 @@ point = point_values(snakemake.params.point)
 params = snakemake.params
 log.info("validation candidate %s", point)
 with limit_blas_threads(snakemake.threads):
-    files = {split: list(snakemake.input[split]) for split in ("train", "validation", "test")}
+    files = {split: list(snakemake.input[split]) for split in ("train", "validation")}
     world = load_world(point["world"], params.kind, files, params.settings)
     world = world.with_train(training_prefix(world.train, point["train_size"]))
     scores = run_validation(
