@@ -140,24 +140,25 @@ wam:
 # Every model on every world (issue 15): classic POMDP domains (psrcore/domains/pomdp/) and
 # the in-hand and arm data above; TPSR ranks chosen on validation segments.
 compare:
-  worlds: [tiger, cheese, shuttle, inhand, wam]  # paper.yaml: every shipped domain
-  models: [tpsr_string, tpsr_rbf, hsepsr, kernel_regression, nn, memoryless, exact]
+  worlds: [tiger, cheese, inhand, wam]  # paper.yaml: every shipped domain
+  models: [tpsr_string, tpsr_rbf, tpsr_indicator, hsepsr, kernel_regression, nn, memoryless,
+    exact]
   seeds: [0, 1]
   tune:
-    rank: [2, 4, 8]
+    rank: [2, 5, 11]
   knn: {k: 5, n_queries: 1000}
   pomdp:
     train_sizes: [3000, 10000]
     data:
-      seed: 400            # the splits' streams: these seeds and a hash of the domain name
-      validation_seed: 401
-      test_seed: 402
+      seed: 400            # training sample of model seed s: seed + s (and a hash of the domain)
+      validation_seed: 500
+      test_seed: 600
       validation_steps: 2000
       test_steps: 2000
     segment_steps: 100
     model: {window: 2, n_centers: 200, bandwidth: 1.0, hsepsr_rank: 300, test_length: 2}
   inhand:
-    train_sizes: [112, 224]  # steps of the exploration episodes (inhand.data)
+    train_sizes: [224]       # steps of the exploration episodes (inhand.data)
     segment_steps: 20        # the held-out sequences (inhand.data.test_actions)
     model:
       window: 5
@@ -167,7 +168,7 @@ compare:
       observation_bandwidth: 2.5
       hsepsr_rank: 200
   wam:
-    train_sizes: [1000, 2000]
+    train_sizes: [2000]
     segment_steps: 100
     max_segments: 5
     model:
@@ -176,4 +177,5 @@ compare:
       n_symbols: 12
       n_observation_centers: 12
       action_symbols: 12
+      observation_components: 20
       hsepsr_rank: 200

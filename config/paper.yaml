@@ -137,3 +137,47 @@ wam:
     hsepsr_rank: 1000
     hsepsr_steps: 300
     wam_frames: 300
+
+# Every model on every world (issue 15) at paper scale: every shipped classic domain at up to
+# 100,000 training steps, the in-hand world at its paper size (1920 steps: 8 chunks x 8
+# episodes x 30 pushes, the 1312 windows of inhand), the arm at 30,000 frames (rank 1000).
+compare:
+  worlds: [tiger, float-reset, cheese, paint, network, shuttle, 4x3, inhand, wam]
+  models: [tpsr_string, tpsr_rbf, tpsr_indicator, hsepsr, kernel_regression, nn, memoryless,
+    exact]
+  seeds: [0, 1, 2]
+  tune:
+    rank: [2, 5, 11]
+  knn: {k: 5, n_queries: 2000}
+  pomdp:
+    train_sizes: [10000, 30000, 100000]
+    data:
+      seed: 400
+      validation_seed: 500
+      test_seed: 600
+      validation_steps: 5000
+      test_steps: 5000
+    segment_steps: 100
+    model: {window: 2, n_centers: 200, bandwidth: 1.0, hsepsr_rank: 300, test_length: 2}
+  inhand:
+    train_sizes: [960, 1920]
+    segment_steps: 30
+    model:
+      window: 5
+      n_centers: 342
+      n_symbols: 12
+      n_observation_centers: 12
+      observation_bandwidth: 2.5
+      hsepsr_rank: 1000
+  wam:
+    train_sizes: [7500, 30000]
+    segment_steps: 100
+    max_segments: 20
+    model:
+      window: 3
+      n_centers: 342
+      n_symbols: 12
+      n_observation_centers: 12
+      action_symbols: 12
+      observation_components: 20
+      hsepsr_rank: 1000

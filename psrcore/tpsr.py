@@ -17,22 +17,47 @@ action is ``B_{a o_i} b`` for every centre, the prediction ``P(o_i | a, b) =
 b_inf^T B_{a o_i} b`` (normalised) and the update conditions the prior on ``o_t``.
 
 Features are either Gaussian kernels of the observations of a window (the
-baseline of [1], no actions) or the gap-weighted string kernel over the
-alternating action and observation symbols (§IV-B).
+baseline of [1], no actions), the gap-weighted string kernel over the
+alternating action and observation symbols (§IV-B), or indicators ("delta") of
+the most frequent distinct symbol strings, with which ``Sigma_TH`` is the empirical
+P(test, history) of the consistent spectral algorithm (Boots, Siddiqi & Gordon 2011).
+
+Scaled Hankel matrix (``hankel_scaling="sqrt"``): the subspace ``U`` is taken from the
+SVD of ``D_T^-1/2 Sigma_TH D_H^-1/2`` with ``D_T = diag(mean phi_T)`` and ``D_H =
+diag(Sigma_H)`` (for indicators: the counts of each test and history), ``U = D_T^-1/2
+U_s``, and eqs. 12-14 use ``(U^T Sigma_TH)^+`` in place of ``V S^-1``::
+
+    b_star = U^T Sigma_T,   b_inf^T = Sigma_H^T (U^T Sigma_TH)^+,
+    B_ao = 1/|T_a| sum_t (U^T phi_T[t+1]) K(o_t, o)/Z_t phi_H[t]^T (U^T Sigma_TH)^+.
+
+Any ``U`` whose span is the column space of ``Sigma_TH`` gives the same PSR up to a
+change of basis; the scaling only changes which rank-r subspace is kept from a noisy
+estimate. Without it the SVD is dominated by the frequent strings, whose entries have
+the largest absolute noise; with it every entry's sampling noise has roughly unit
+variance (the CCA-like normalisation of Hsu, Kakade & Zhang 2012, §4), so the kept
+singular vectors are the ones the data resolve.
 """
 
 import numpy as np
+import scipy.sparse
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
 from psrcore.base import SequenceModel, check_on_invalid
 from psrcore.data import as_trajectory_list, suffix_windows
 from psrcore.exceptions import InvalidStateError, UnseenActionError, UnseenObservationError
-from psrcore.features import RBFFeatures, StringKernelFeatures, Symbolizer, gaussian_kernel
+from psrcore.features import (
+    IndicatorFeatures,
+    RBFFeatures,
+    StringKernelFeatures,
+    Symbolizer,
+    gaussian_kernel,
+)
 from psrcore.features.rbf import resolve_bandwidth
 from psrcore.utils.validation import check_int
 
-FEATURES = ("string", "rbf")
+FEATURES = ("string", "rbf", "delta")
+HANKEL_SCALINGS = (None, "sqrt")
 OBSERVATION_KERNELS = ("rbf", "delta")
 
 
@@ -64,10 +89,13 @@ class TPSR(SequenceModel, BaseEstimator):
         ``Sigma_TH`` that hold ``energy`` of its squared Frobenius norm.
     window : int, default=5
         ``m``: steps in the history and in the test of a training window.
-    features : {"string", "rbf"}, default="string"
-        Indicative and characteristic features (§IV-B vs [1]).
+    features : {"string", "rbf", "delta"}, default="string"
+        Indicative and characteristic features (§IV-B vs [1]); "delta": indicators of
+        the ``n_centers`` most frequent distinct symbol strings of the history and test
+        parts (:class:`~psrcore.features.IndicatorFeatures`, sparse).
     n_centers : int, default=342
-        Sample windows used as feature kernel centres (paper: 342 of 1312).
+        Sample windows used as feature kernel centres (paper: 342 of 1312); for
+        "delta", the most distinct strings kept.
     n_symbols : int, default=12
         k-means symbols for continuous observations in string features.
     obs_kernel : {"rbf", "delta"}, default="rbf"
@@ -87,6 +115,10 @@ class TPSR(SequenceModel, BaseEstimator):
         String-kernel decay lambda.
     subsequence_length : int, default=3
         String-kernel subsequence length p.
+    hankel_scaling : {None, "sqrt"}, default=None
+        None: ``U S V^T`` is the SVD of ``Sigma_TH`` (Alg. 1). "sqrt": ``U`` from the
+        SVD of ``D_T^-1/2 Sigma_TH D_H^-1/2`` (module docstring); ``singular_values_``
+        are then those of the scaled matrix.
     energy : float, default=0.99
         Fraction used to pick the rank when ``rank=None``.
     random_state : int, default=0
@@ -123,6 +155,7 @@ class TPSR(SequenceModel, BaseEstimator):
         subsequence_length=3,
         energy=0.99,
         random_state=0,
+        hankel_scaling=None,
     ):
         self.rank = rank
         self.window = window
@@ -137,6 +170,7 @@ class TPSR(SequenceModel, BaseEstimator):
         self.subsequence_length = subsequence_length
         self.energy = energy
         self.random_state = random_state
+        self.hankel_scaling = hankel_scaling
 
     # ------------------------------------------------------------------ fit
     def _validate_params(self, discrete):
@@ -146,6 +180,7 @@ class TPSR(SequenceModel, BaseEstimator):
         check_int("n_centers", self.n_centers, 1)
         _check_choice("features", self.features, FEATURES)
         _check_choice("obs_kernel", self.obs_kernel, OBSERVATION_KERNELS)
+        _check_choice("hankel_scaling", self.hankel_scaling, HANKEL_SCALINGS)
         if self.obs_kernel == "delta" and not discrete:
             raise ValueError("obs_kernel='delta' needs discrete (1-D integer) observations")
         if not 0 < self.energy <= 1:
@@ -179,7 +214,7 @@ class TPSR(SequenceModel, BaseEstimator):
         if discrete:
             self.observation_values_ = np.unique(steps)
             self.n_observation_symbols_ = int(steps.max()) + 1
-        if self.features == "string" and not discrete:
+        if self.features != "rbf" and not discrete:
             self.symbolizer_ = Symbolizer(self.n_symbols, random_state=self.random_state)
             self.symbolizer_.fit(steps)
             self.n_observation_symbols_ = self.n_symbols
@@ -215,10 +250,18 @@ class TPSR(SequenceModel, BaseEstimator):
     def _features(self, history, test):
         """phi_H with the constant feature (the normaliser e) appended, and phi_T."""
         phi_H = self.features_.transform(history)
+        if scipy.sparse.issparse(phi_H):
+            constant = scipy.sparse.csr_matrix(np.ones((phi_H.shape[0], 1)))
+            return scipy.sparse.hstack([phi_H, constant], format="csr"), self.features_.transform(
+                test
+            )
         return np.hstack([phi_H, np.ones((len(phi_H), 1))]), self.features_.transform(test)
 
     def _fit_window_features(self, windows, rng):
         history, test = self._encode_windows(windows)
+        if self.features == "delta":
+            self.features_ = IndicatorFeatures(self.n_centers).fit(np.vstack([history, test]))
+            return self._features(history, test)
         self.center_windows_ = np.sort(rng.choice(len(windows), self.n_centers, replace=False))
         if self.features == "rbf":
             self.features_ = RBFFeatures(bandwidth=self.bandwidth)
@@ -237,9 +280,23 @@ class TPSR(SequenceModel, BaseEstimator):
         return self._features(*self._encode_windows(suffix_windows(trajectories, self.window)))
 
     def _fit_state_space(self, phi_H, phi_T):
-        Sigma_H = phi_H.mean(axis=0)  # eq. 4
-        Sigma_TH = phi_T.T @ phi_H / len(phi_H)  # eq. 5
+        if scipy.sparse.issparse(phi_H):
+            Sigma_H = np.asarray(phi_H.mean(axis=0)).ravel()  # eq. 4
+            Sigma_TH = (phi_T.T @ phi_H).toarray() / phi_H.shape[0]  # eq. 5
+        else:
+            Sigma_H = phi_H.mean(axis=0)  # eq. 4
+            Sigma_TH = phi_T.T @ phi_H / len(phi_H)  # eq. 5
+        if self.hankel_scaling == "sqrt":
+            return self._fit_scaled_state_space(Sigma_H, Sigma_TH)
         U, S, Vt = np.linalg.svd(Sigma_TH, full_matrices=False)
+        rank = self._choose_rank(S)
+        self.U_ = U[:, :rank]
+        self._V_S_inv = Vt[:rank].T / S[:rank]  # V S^-1, (n_i, rank)
+        self.b_star_ = S[:rank] * Vt[:rank, -1]  # eq. 12 with e = the constant feature
+        self.b_inf_ = Sigma_H @ self._V_S_inv  # eq. 13
+
+    def _choose_rank(self, S):
+        """``rank`` (or the energy rule) checked against the singular values ``S``."""
         self.singular_values_ = S
         if self.rank is None:
             energy = np.cumsum(S**2) / np.sum(S**2)
@@ -251,9 +308,20 @@ class TPSR(SequenceModel, BaseEstimator):
         if S[rank - 1] <= S[0] * 1e-12:
             raise ValueError(f"rank={rank} exceeds the numerical rank of Sigma_TH")
         self.rank_ = rank
-        self.U_ = U[:, :rank]
-        self._V_S_inv = Vt[:rank].T / S[:rank]  # V S^-1, (n_i, rank)
-        self.b_star_ = S[:rank] * Vt[:rank, -1]  # eq. 12 with e = the constant feature
+        return rank
+
+    def _fit_scaled_state_space(self, Sigma_H, Sigma_TH):
+        """Eqs. 12-13 with U from the scaled Hankel matrix (module docstring)."""
+        Sigma_T = Sigma_TH[:, -1]  # the constant history feature: mean phi_T
+        w_T = np.where(Sigma_T > 0, 1.0 / np.sqrt(np.maximum(Sigma_T, 1e-300)), 0.0)
+        w_H = np.where(Sigma_H > 0, 1.0 / np.sqrt(np.maximum(Sigma_H, 1e-300)), 0.0)
+        # SVD of D_T^-1/2 Sigma_TH D_H^-1/2
+        U_s, S, _ = np.linalg.svd(w_T[:, None] * Sigma_TH * w_H, full_matrices=False)
+        rank = self._choose_rank(S)
+        self.U_ = w_T[:, None] * U_s[:, :rank]  # U = D_T^-1/2 U_s
+        # (U^T Sigma_TH)^+ stands for V S^-1 in eqs. 13-14
+        self._V_S_inv = np.linalg.pinv(self.U_.T @ Sigma_TH)
+        self.b_star_ = self.U_.T @ Sigma_T  # eq. 12: U^T Sigma_TH e
         self.b_inf_ = Sigma_H @ self._V_S_inv  # eq. 13
 
     def _fit_observation_kernel(self, steps):
@@ -289,11 +357,11 @@ class TPSR(SequenceModel, BaseEstimator):
     def _fit_operators(self, windows, phi_H, phi_T):
         """Eq. 14 for all actions and observation centres at once."""
         successor = windows.successor
-        has_next = successor >= 0
+        has_next = np.flatnonzero(successor >= 0)  # row indices (dense or sparse features)
         actions = windows.middle_action[has_next]
         weights = self.observation_weights(windows.middle_observation[has_next])  # (w, l)
-        left = phi_T[successor[has_next]] @ self.U_  # U^T phi_T[t+1], (w, r)
-        right = phi_H[has_next] @ self._V_S_inv  # phi_H[t]^T V S^-1, (w, r)
+        left = np.asarray(phi_T[successor[has_next]] @ self.U_)  # U^T phi_T[t+1], (w, r)
+        right = np.asarray(phi_H[has_next] @ self._V_S_inv)  # phi_H[t]^T V S^-1, (w, r)
         self.action_counts_ = np.bincount(actions, minlength=self.n_actions_)
         scale = 1.0 / np.maximum(self.action_counts_, 1)  # alpha_t^a = 1 / |T_a|
         one_hot = np.eye(self.n_actions_)[actions] * scale  # (w, A)

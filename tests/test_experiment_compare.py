@@ -25,13 +25,10 @@ def _domain_world(name, n_train):
     domain = load_domain(name)
     splits = {
         split: domain.sample(n, make_rng(seed))
-        for split, (seed, n) in {
-            "train": (1, n_train),
-            "validation": (2, 600),
-            "test": (3, 1500),
-        }.items()
+        for split, (seed, n) in {"validation": (2, 600), "test": (3, 1500)}.items()
     }
-    return pomdp_world(name, domain, splits, segment_steps=50)
+    splits["train"] = {0: domain.sample(n_train, make_rng(1))}
+    return pomdp_world(name, domain, splits, segment_steps=50).training(0, n_train)
 
 
 @pytest.fixture(scope="module")
@@ -95,7 +92,7 @@ def test_memoryless_of_tiger_is_the_per_action_frequency(tiger):
     np.testing.assert_allclose(model.table_[listen], expected)
 
 
-@pytest.mark.parametrize("model", ["tpsr_string", "tpsr_rbf", "hsepsr"])
+@pytest.mark.parametrize("model", ["tpsr_string", "tpsr_rbf", "tpsr_indicator", "hsepsr"])
 def test_psrs_on_cheese_are_far_closer_to_the_exact_filter_than_memoryless(cheese, model):
     params = {**PARAMS, "rank": 8, "n_centers": 150, "test_length": 2, "bandwidth": 1.0}
     rows = compare.evaluate_cell(model, cheese, params, 0, cheese.test, KNN)
@@ -176,3 +173,17 @@ def test_summary_keeps_reasons_and_averages_over_seeds():
     error = summary[summary["metric"] == "normalised_error"].iloc[0]
     assert error["mean"] == pytest.approx(0.3) and error["n"] == 2
     assert summary.loc[summary["metric"] == "tv_exact", "reason"].iloc[0] == NO_MODEL
+
+
+def test_each_seed_of_a_classic_domain_trains_on_its_own_sample():
+    domain = load_domain("tiger")
+    samples = {seed: domain.sample(50, make_rng(seed)) for seed in (0, 1)}
+    held_out = domain.sample(40, make_rng(9))
+    world = pomdp_world(
+        "tiger", domain, {"train": samples, "validation": held_out, "test": held_out}, 20
+    )
+    for seed in (0, 1):
+        cell = world.training(seed, 30)
+        np.testing.assert_array_equal(cell.train[0].observations, samples[seed].observations[:30])
+    with pytest.raises(ValueError, match="seed=2 has no training sample"):
+        world.training(2, 30)

@@ -4,7 +4,13 @@ import numpy as np
 import pytest
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
-from psrcore.features import RBFFeatures, Symbolizer, gaussian_kernel, median_bandwidth
+from psrcore.features import (
+    IndicatorFeatures,
+    RBFFeatures,
+    Symbolizer,
+    gaussian_kernel,
+    median_bandwidth,
+)
 
 
 def test_median_bandwidth_hand_computed():
@@ -44,3 +50,16 @@ def test_symbolizer_recovers_separated_clusters():
 @parametrize_with_checks([RBFFeatures(bandwidth=1.0), Symbolizer(n_symbols=2, n_init=1)])
 def test_sklearn_compatible(estimator, check):
     check(estimator)
+
+
+def test_indicator_features_keep_the_most_frequent_strings():
+    X = np.array([[0, 1], [2, 3], [0, 1], [4, 5], [0, 1], [2, 3]])
+    features = IndicatorFeatures(n_centers=2).fit(X)
+    np.testing.assert_array_equal(features.centers_, [[0, 1], [2, 3]])
+    np.testing.assert_array_equal(features.center_counts_, [3, 2])
+    phi = features.transform(np.array([[2, 3], [4, 5], [0, 1]])).toarray()
+    np.testing.assert_array_equal(phi, [[0, 1], [0, 0], [1, 0]])  # unseen [4, 5]: zeros
+    with pytest.raises(ValueError, match="n_centers=0 must be None"):
+        IndicatorFeatures(n_centers=0).fit(X)
+    with pytest.raises(TypeError, match="2-D integer array"):
+        IndicatorFeatures().fit(X.astype(float))

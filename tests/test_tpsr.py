@@ -12,6 +12,9 @@ from psrcore.tpsr import TPSR
 FEATURES = {
     "rbf": {"features": "rbf", "bandwidth": 0.5},
     "string": {"features": "string", "subsequence_length": 2, "decay": 0.5},
+    "delta": {"features": "delta"},
+    "delta_sqrt": {"features": "delta", "hankel_scaling": "sqrt"},
+    "string_sqrt": {"features": "string", "subsequence_length": 2, "hankel_scaling": "sqrt"},
 }
 
 
@@ -188,3 +191,31 @@ def test_observation_bandwidth_lets_continuous_observations_select_centres(pomdp
     assert errors[0.5] < 0.25 * errors[None], errors
     with pytest.raises(ValueError, match="observation_bandwidth=-1.0 must be 'median'"):
         TPSR(n_centers=60, features="rbf", observation_bandwidth=-1.0).fit(noisy)
+
+
+def test_scaled_hankel_recovers_the_exact_filter_from_exact_statistics(pomdp):
+    """With indicator features and nearly exact statistics (400k steps), the scaled-SVD PSR of
+    the true rank predicts as the Bayes filter does (consistency of the spectral estimate)."""
+    train = pomdp.sample(400000, np.random.default_rng(5))
+    test = pomdp.sample(300, np.random.default_rng(6))
+    next_actions = test.actions[1:]
+    exact = pomdp.predictions(test, np.r_[next_actions, 0])[:-1]
+    model = TPSR(rank=3, window=1, features="delta", hankel_scaling="sqrt", obs_kernel="delta")
+    error = _prediction_error(model.fit(train), (test, next_actions, exact))
+    assert error < 0.01
+    assert model.b_inf_ @ model.initial_state() == pytest.approx(1.0)
+
+
+def test_delta_features_are_sparse_indicators(pomdp):
+    train = pomdp.sample(3000, np.random.default_rng(7))
+    model = TPSR(rank=3, window=2, n_centers=10, features="delta", obs_kernel="delta")
+    phi_H, phi_T = model.fit(train).window_features(train)
+    assert phi_H.shape[1] == 11 and phi_T.shape[1] == 10
+    assert set(np.unique(phi_T.toarray())) <= {0.0, 1.0}
+    assert np.all(phi_T.sum(axis=1) <= 1)
+
+
+def test_hankel_scaling_is_validated(pomdp):
+    train = pomdp.sample(2000, np.random.default_rng(8))
+    with pytest.raises(ValueError, match="hankel_scaling='cca' must be one of"):
+        TPSR(rank=2, window=1, n_centers=10, hankel_scaling="cca").fit(train)

@@ -62,6 +62,15 @@ def test_all_targets_built(tiny_run):
     for _, rows in scores.query("metric == 'knn_mse'").groupby("data"):
         floor = rows.set_index("method")["value"]
         assert floor["ground_truth"] == floor.min()
+    matrix = pd.read_csv(results / "tables" / "compare.csv")
+    models = set(TINY["compare"]["models"])
+    for world in TINY["compare"]["worlds"]:
+        assert set(matrix.loc[matrix["world"] == world, "model"]) == models  # no silent gap
+    no_exact = matrix[(matrix["model"] == "exact") & (matrix["world"] != "tiger")]
+    assert no_exact["value"].isna().all() and no_exact["reason"].notna().all()
+    tiger = matrix[(matrix["world"] == "tiger") & (matrix["metric"] == "tv_exact")]
+    assert tiger.set_index("model").loc["exact", "value"].max() < 1e-12
+    assert (results / "figures" / "compare_heatmap.png").read_bytes()[:4] == b"\x89PNG"
     bench = yaml.safe_load((results / "bench" / "arcube_planner.json").read_text())
     assert bench["max_abs_gain_difference_bits"] < 1e-9
     assert not list(results.rglob("*.tmp*"))
@@ -95,14 +104,15 @@ def test_test_split_never_reaches_selection(tiny_run, tmp_path):
     config = yaml.safe_load(yaml.safe_dump(TINY))
     config["inhand"]["data"]["test_seed"] += 500
     config["wam"]["data"]["test_seed"] += 500
+    config["compare"]["pomdp"]["data"]["test_seed"] += 500
     workdir = make_workdir(tmp_path / "other_test", config)
-    targets = [f"results/tables/{name}_selection.csv" for name in ("inhand", "wam")]
+    targets = [f"results/tables/{name}_selection.csv" for name in ("inhand", "wam", "compare")]
     result = run_snakemake(workdir, "--cores", "2", *targets)
     assert result.returncode == 0, result.stderr[-3000:]
     for target in targets:
         pd.testing.assert_frame_equal(pd.read_csv(workdir / target), pd.read_csv(tiny_run / target))
-    data = [workdir / "results" / name / "data" for name in ("inhand", "wam")]
-    assert not [path for folder in data for path in folder.glob("test*")]  # never simulated
+    data = [workdir / "results" / name / "data" for name in ("inhand", "wam", "compare")]
+    assert not [path for folder in data for path in folder.glob("**/test*")]  # never simulated
 
 
 def test_one_core_gives_identical_tables(tiny_run, tmp_path):
@@ -145,6 +155,12 @@ def _with(path, value):
         (_with(["wam", "data", "test_seed"], 7), "wam test seeds [7, 8) overlap"),
         (_with(["srl", "eval_fraction"], 1.5), "['srl']['eval_fraction']"),
         (_with(["wam", "train_sizes"], [500]), "wam.train_sizes=500"),
+        (_with(["compare", "worlds"], ["tiger", "mars"]), "compare.worlds='mars' must be"),
+        (_with(["compare", "models"], ["oracle"]), "compare.models='oracle' must be"),
+        (_with(["compare", "tune", "rank"], [0]), "candidate 0 must be an integer >= 1"),
+        (_with(["compare", "inhand", "train_sizes"], [41]), "compare.inhand.train_sizes=41"),
+        (_with(["compare", "pomdp", "data", "test_seed"], 40), "compare test seeds [40, 41)"),
+        (_with(["compare", "seeds"], [0, 10]), "compare validation seeds [50, 51) overlap"),
     ],
 )
 def test_bad_config_stops_before_any_job(tmp_path, config, named):

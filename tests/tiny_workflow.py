@@ -28,6 +28,7 @@ TINY = {
         "models": [
             "tpsr_string",
             "tpsr_rbf",
+            "tpsr_indicator",
             "hsepsr",
             "kernel_regression",
             "nn",
@@ -41,8 +42,8 @@ TINY = {
             "train_sizes": [300, 600],
             "data": {
                 "seed": 40,
-                "validation_seed": 41,
-                "test_seed": 42,
+                "validation_seed": 50,
+                "test_seed": 60,
                 "validation_steps": 100,
                 "test_steps": 100,
             },
@@ -70,6 +71,7 @@ TINY = {
                 "n_symbols": 4,
                 "n_observation_centers": 4,
                 "action_symbols": 4,
+                "observation_components": 5,
                 "hsepsr_rank": 20,
             },
         },

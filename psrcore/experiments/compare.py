@@ -40,7 +40,13 @@ import itertools
 import numpy as np
 import pandas as pd
 
-from psrcore.experiments.compare_models import MODELS, NO_MODEL, CannotRun, fit_model
+from psrcore.experiments.compare_models import (
+    MODELS,
+    NO_MODEL,
+    TPSR_FEATURES,
+    CannotRun,
+    fit_model,
+)
 from psrcore.experiments.declaration import Experiment, Metric, Tunable
 from psrcore.metrics import knn_mse
 from psrcore.selection import candidate_grid
@@ -49,7 +55,7 @@ from psrcore.utils.stats import group_intervals
 __all__ = ["DECLARATION", "METRICS", "run_point", "run_validation", "summarise"]
 
 EXPERIMENT = "compare"
-TPSR_MODELS = ("tpsr_string", "tpsr_rbf")
+TPSR_MODELS = tuple(TPSR_FEATURES)
 METRICS = (
     "prediction_error",
     "normalised_error",
@@ -240,9 +246,10 @@ def run_validation(world, point, params, knn, tune, seeds):
     for candidate in candidate_grid({name: tune[name] for name in tuned}):
         settings = point_model_params(point, params, candidate)
         per_seed = [
-            evaluate_cell(point["model"], world, settings, seed, world.validation, knn)
+            evaluate_cell(point["model"], world.training(seed, point["train_size"]),
+                          settings, seed, world.validation, knn)
             for seed in seeds
-        ]
+        ]  # fmt: skip
         values = np.mean([rows["value"].to_numpy(dtype=float) for rows in per_seed], axis=0)
         rows = per_seed[0].assign(value=values)
         tables.append(_with_columns(rows, {**DECLARATION.table_point(point), **candidate}))
@@ -254,11 +261,12 @@ def run_point(world, point, params, knn, chosen, seeds):
     settings = point_model_params(point, params, chosen)
     tables = [
         _with_columns(
-            evaluate_cell(point["model"], world, settings, seed, world.test, knn),
+            evaluate_cell(point["model"], world.training(seed, point["train_size"]),
+                          settings, seed, world.test, knn),
             {**DECLARATION.table_point(point), "seed": seed},
         )
         for seed in seeds
-    ]
+    ]  # fmt: skip
     return pd.concat(tables, ignore_index=True)
 
 

@@ -8,6 +8,11 @@ its initial state, predicting every observation before it arrives (the model pro
   prediction is then a distribution over the symbols), and TPSR through its delta kernel;
 * continuous actions (the arm's 7-D joint commands) enter TPSR and the memoryless predictor
   through k-means action symbols (:class:`~psrcore.features.Symbolizer`);
+* high-dimensional observations (the arm's depth images) enter TPSR as their leading
+  principal components on the training steps (``observation_components``), and its
+  predictions are mapped back to images (the map is linear, so the expected observation is
+  the map of the expected components); its k-means symbols and centres are then found in a
+  few dimensions instead of thousands;
 * predictions of discrete observations are distributions over the world's symbols,
   predictions of continuous ones are vectors.
 
@@ -20,6 +25,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from sklearn.decomposition import PCA
 
 from psrcore.baselines import KernelRegression, NearestNeighbor
 from psrcore.data import Trajectory
@@ -27,10 +33,22 @@ from psrcore.features import Symbolizer
 from psrcore.hsepsr import HSEPSR
 from psrcore.tpsr import TPSR
 
-__all__ = ["MODELS", "NO_MODEL", "REFERENCES", "CannotRun", "Run", "fit_model"]
+__all__ = [
+    "MODELS",
+    "NO_MODEL",
+    "REFERENCES",
+    "TPSR_FEATURES",
+    "CannotRun",
+    "Run",
+    "fit_model",
+]
 
 REFERENCES = ("memoryless", "exact")
-MODELS = ("tpsr_string", "tpsr_rbf", "hsepsr", "kernel_regression", "nn", *REFERENCES)
+# TPSR's features per model: paper 000's string kernel, the RBF baseline of its [1], and
+# indicators of distinct windows with the scaled Hankel matrix (the consistent spectral
+# algorithm of Boots, Siddiqi & Gordon 2011 / Hsu, Kakade & Zhang 2012, psrcore.tpsr)
+TPSR_FEATURES = {"tpsr_string": "string", "tpsr_rbf": "rbf", "tpsr_indicator": "delta"}
+MODELS = (*TPSR_FEATURES, "hsepsr", "kernel_regression", "nn", *REFERENCES)
 NO_MODEL = "no exact filter: the world is simulated, not a known POMDP"
 # the kernel width of one-hot inputs: different symbols are sqrt(2) apart, so K = e^-4
 _ONE_HOT_BANDWIDTH = 0.5
@@ -71,13 +89,17 @@ def _distribution(values, n_symbols):
 class _Encoding:
     """How a model reads a world: one-hot observations, action symbols, or both as given."""
 
-    def __init__(self, world, one_hot_observations, action_symbols, seed):
+    def __init__(self, world, one_hot_observations, action_symbols, seed, components=None):
         self.n_symbols = world.n_observations if world.discrete_observations else None
         self.one_hot = one_hot_observations and self.n_symbols is not None
-        self.symbolizer = None
+        self.symbolizer = self.projection = None
         if action_symbols and not world.discrete_actions:
             actions = np.concatenate([t.actions for t in world.train])
             self.symbolizer = Symbolizer(action_symbols, random_state=seed).fit(actions)
+        if components and self.n_symbols is None:
+            observations = np.concatenate([t.observations for t in world.train])
+            if observations.shape[1] > components:
+                self.projection = PCA(components, random_state=seed).fit(observations)
 
     def trajectory(self, trajectory):
         actions, observations = trajectory.actions, trajectory.observations
@@ -85,11 +107,19 @@ class _Encoding:
             actions = self.symbolizer.predict(actions)
         if self.one_hot:
             observations = np.eye(self.n_symbols)[observations]
+        if self.projection is not None:
+            observations = self.projection.transform(observations)
         return Trajectory(actions, observations, trajectory.labels)
 
     def prediction(self, values):
+        values = np.asarray(values, dtype=float)
+        if self.projection is not None:
+            rows = np.all(np.isfinite(values), axis=1)
+            images = np.full((len(values), self.projection.n_features_in_), np.nan)
+            images[rows] = self.projection.inverse_transform(values[rows])
+            return images
         if self.n_symbols is None:
-            return np.asarray(values, dtype=float)
+            return values
         return _distribution(values, self.n_symbols)
 
 
@@ -181,11 +211,13 @@ class ExactFilter:
 
 def _tpsr(world, features, params, seed):
     discrete = world.discrete_observations
+    indicators = features == "delta"
     model = TPSR(
         rank=params["rank"],
         window=params["window"],
         features=features,
-        n_centers=params["n_centers"],
+        n_centers=params.get("indicator_centers", 1000) if indicators else params["n_centers"],
+        hankel_scaling="sqrt" if indicators else None,
         n_symbols=params.get("n_symbols", 12),
         decay=params.get("decay", 0.5),
         subsequence_length=params.get("subsequence_length", 3),
@@ -195,7 +227,10 @@ def _tpsr(world, features, params, seed):
         observation_bandwidth=params.get("observation_bandwidth"),
         random_state=seed,
     )
-    return _ProtocolModel(model, _Encoding(world, False, params.get("action_symbols"), seed))
+    encoding = _Encoding(
+        world, False, params.get("action_symbols"), seed, params.get("observation_components")
+    )
+    return _ProtocolModel(model, encoding)
 
 
 def _hsepsr(world, params, seed):
@@ -225,8 +260,8 @@ def fit_model(name, world, params, seed):
     """
     if name == "exact" and world.domain is None:
         raise CannotRun(NO_MODEL)
-    if name in ("tpsr_string", "tpsr_rbf"):
-        model = _tpsr(world, name.removeprefix("tpsr_"), params, seed)
+    if name in TPSR_FEATURES:
+        model = _tpsr(world, TPSR_FEATURES[name], params, seed)
     elif name == "hsepsr":
         model = _hsepsr(world, params, seed)
     elif name == "kernel_regression":

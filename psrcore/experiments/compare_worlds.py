@@ -3,8 +3,9 @@
 A world is three lists of :class:`~psrcore.data.Trajectory` (train, validation, test) and,
 where it is a known POMDP (:mod:`psrcore.domains.pomdp_file`), the exact Bayes filter:
 
-* a classic POMDP domain: one long training trajectory under the uniform random policy, and
-  validation and test trajectories of the same policy from their own seeds, cut into
+* a classic POMDP domain: one long training trajectory per seed under the uniform random
+  policy (seed s trains on its own sample, so intervals over seeds hold the data's spread),
+  and validation and test trajectories of the same policy from their own seeds, cut into
   segments; every segment starts at the long-run state distribution, so the exact filter
   that reads only the segment starts there (:func:`long_run_belief`), as the learned models
   start at their stationary states (TPSR eq. 12, HSE-PSR eq. 17);
@@ -14,7 +15,7 @@ where it is a known POMDP (:mod:`psrcore.domains.pomdp_file`), the exact Bayes f
 * the arm world (paper 001): the babbling chunks of ``envs_drake.wam`` (7-D joint commands,
   depth images, labels the joint angles), the held-out chunks cut into segments.
 
-Training sizes are steps: :func:`training_prefix` keeps the first ``n`` steps in order.
+Training sizes are steps: :meth:`World.training` keeps the first ``n`` steps in order.
 """
 
 from dataclasses import dataclass, replace
@@ -45,7 +46,9 @@ class World:
     """The splits of one world of the matrix.
 
     ``domain`` is the known POMDP (None for the Drake worlds) and ``initial_belief`` the
-    belief its exact filter starts each segment from.
+    belief its exact filter starts each segment from. ``train`` holds the training
+    trajectories of every seed; ``train_seeds`` (classic domains) says which seed each is
+    for, None when all seeds share them (the Drake worlds' recorded episodes).
     """
 
     name: str
@@ -54,10 +57,16 @@ class World:
     test: list
     domain: object = None
     initial_belief: np.ndarray | None = None
+    train_seeds: tuple | None = None
 
-    def with_train(self, train):
-        """The same world with other training trajectories (a training-size prefix)."""
-        return replace(self, train=train)
+    def training(self, seed, n_steps):
+        """The world as a cell of ``seed`` trains on it: the first ``n_steps`` of its data."""
+        train = self.train
+        if self.train_seeds is not None:
+            if seed not in self.train_seeds:
+                raise ValueError(f"seed={seed} has no training sample; seeds: {self.train_seeds}")
+            train = [train[self.train_seeds.index(seed)]]
+        return replace(self, train=training_prefix(train, n_steps), train_seeds=None)
 
     @property
     def discrete_observations(self):
@@ -137,12 +146,14 @@ def _held_out(splits, length, max_segments):
 def pomdp_world(name, domain, splits, segment_steps, max_segments=None):
     """A classic domain's :class:`World` from its sampled splits (rule compare_simulate).
 
-    ``splits`` maps train / validation / test to one long trajectory each; validation and
-    test are cut into segments of ``segment_steps``.
+    ``splits`` maps validation and test to one long trajectory each, cut into segments of
+    ``segment_steps``, and train to a dict seed -> that seed's training trajectory.
     """
-    listed = {split: [trajectory] for split, trajectory in splits.items()}
+    listed = {split: [trajectory] for split, trajectory in splits.items() if split != "train"}
     validation, test = _held_out(listed, segment_steps, max_segments)
-    return World(name, listed["train"], validation, test, domain, long_run_belief(domain))
+    seeds = tuple(splits["train"])
+    train = [splits["train"][seed] for seed in seeds]
+    return World(name, train, validation, test, domain, long_run_belief(domain), train_seeds=seeds)
 
 
 def _drake_split(kind, paths):
@@ -151,16 +162,20 @@ def _drake_split(kind, paths):
     return [t for path in paths for t in load_trajectories(path)]
 
 
-def load_world(name, kind, files, settings):
+def load_world(name, kind, files, settings, seeds):
     """The :class:`World` ``name`` from its data files (split -> list of paths).
 
-    A split without files (the test split of a validation job) is empty. ``kind`` is "pomdp" (a shipped domain sampled by rule compare_simulate) or one of
-    :data:`DRAKE_WORLDS`; ``settings`` is the config section of the kind (``segment_steps``
-    and, optionally, ``max_segments`` of the validation and test splits).
+    A split without files (the test split of a validation job) is empty; a classic domain's
+    training files are one per seed of ``seeds``, in order. ``kind`` is "pomdp" (a shipped
+    domain sampled by rule compare_simulate) or one of :data:`DRAKE_WORLDS`; ``settings`` is
+    the config section of the kind (``segment_steps`` and, optionally, ``max_segments`` of
+    the validation and test splits).
     """
     length, most = settings["segment_steps"], settings.get("max_segments")
     if kind == "pomdp":
         splits = {split: load_trajectories(paths[0])[0] for split, paths in files.items()}
+        splits["train"] = {seed: load_trajectories(path)[0] for seed, path in zip(
+            seeds, files["train"], strict=True)}  # fmt: skip
         return pomdp_world(name, load_domain(name), splits, length, most)
     if kind not in DRAKE_WORLDS:
         raise ValueError(f"kind={kind!r} must be 'pomdp' or one of {DRAKE_WORLDS}")

@@ -24,7 +24,8 @@ _compare_drake_steps = {
     "inhand": config["inhand"]["data"]["train_chunks"]
     * config["inhand"]["data"]["episodes_per_chunk"]
     * config["inhand"]["data"]["actions_per_episode"],
-    "wam": config["wam"]["data"]["train_chunks"] * config["wam"]["data"]["chunk_frames"],
+    "wam": config["wam"]["data"]["train_chunks"]
+    * config["wam"]["data"]["chunk_frames"],
 }
 for _kind, _steps in _compare_drake_steps.items():
     for _n in COMPARE[_kind]["train_sizes"]:
@@ -33,6 +34,7 @@ for _kind, _steps in _compare_drake_steps.items():
                 f"config key compare.{_kind}.train_sizes={_n} must be <= {_steps} (the "
                 f"training steps of {_kind}.data)"
             )
+# split -> (first seed, steps); training sample i (of model seed i) has seed data.seed + i
 COMPARE_SPLITS = {
     "train": (COMPARE_POMDP["data"]["seed"], max(COMPARE_POMDP["train_sizes"])),
     "validation": (
@@ -48,7 +50,10 @@ check_splits(
 # when a job needs them: inhand.smk and wam.smk are included after this file)
 COMPARE_DATA = lambda wildcards: (
     {
-        split: [f"results/compare/data/{wildcards.world}/{split}.npz"]
+        split: [
+            f"results/compare/data/{wildcards.world}/{split}~{index}.npz"
+            for index in (COMPARE["seeds"] if split == "train" else [0])
+        ]
         for split in COMPARE_SPLITS
     }
     if COMPARE_KIND[wildcards.world] == "pomdp"
@@ -109,19 +114,19 @@ rule compare:
 
 rule compare_simulate:
     output:
-        data="results/compare/data/{world}/{split}.npz",
-        sidecar="results/compare/data/{world}/{split}.json",
+        data="results/compare/data/{world}/{split}~{index}.npz",
+        sidecar="results/compare/data/{world}/{split}~{index}.json",
     log:
-        "results/logs/compare_simulate/{world}/{split}.log",
+        "results/logs/compare_simulate/{world}/{split}~{index}.log",
     benchmark:
-        "results/benchmarks/compare_simulate/{world}/{split}.tsv"
+        "results/benchmarks/compare_simulate/{world}/{split}~{index}.tsv"
     conda:
         "../envs/psrcore.yaml"
     threads: 1
     params:
         domain="{world}",
         # one stream per domain and split: the split's seed and a hash of the domain name
-        seed=lambda wildcards: COMPARE_SPLITS[wildcards.split][0],
+        seed=lambda wildcards: COMPARE_SPLITS[wildcards.split][0] + int(wildcards.index),
         stream=lambda wildcards: zlib.crc32(wildcards.world.encode()),
         n_steps=lambda wildcards: COMPARE_SPLITS[wildcards.split][1],
     script:
@@ -131,7 +136,11 @@ rule compare_simulate:
 rule compare_validate:
     input:
         # train and validation only: the test split never reaches selection
-        unpack(lambda wildcards: {k: v for k, v in COMPARE_DATA(wildcards).items() if k != "test"}),
+        unpack(
+            lambda wildcards: {
+                k: v for k, v in COMPARE_DATA(wildcards).items() if k != "test"
+            }
+        ),
     output:
         scores=f"results/compare/validation/{COMPARE_VALIDATION_SPACE.wildcard_pattern}/scores.csv",
         params=f"results/compare/validation/{COMPARE_VALIDATION_SPACE.wildcard_pattern}/params.json",

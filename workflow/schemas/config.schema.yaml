@@ -56,6 +56,7 @@ $defs:
     properties:
       window: {$ref: "#/$defs/positive_int"}
       n_centers: {$ref: "#/$defs/positive_int"}
+      indicator_centers: {$ref: "#/$defs/positive_int"}
       bandwidth: {type: number, exclusiveMinimum: 0}
       decay: {type: number, exclusiveMinimum: 0, maximum: 1}
       subsequence_length: {$ref: "#/$defs/positive_int"}
@@ -63,6 +64,7 @@ $defs:
       n_observation_centers: {$ref: "#/$defs/positive_int"}
       observation_bandwidth: {type: number, exclusiveMinimum: 0}
       action_symbols: {$ref: "#/$defs/positive_int"}
+      observation_components: {$ref: "#/$defs/positive_int"}
       hsepsr_rank: {$ref: "#/$defs/positive_int"}
       ridge: {type: number, exclusiveMinimum: 0}
       observation_ridge: {type: number, exclusiveMinimum: 0}

@@ -1,7 +1,7 @@
 """Rule compare_point: one cell of the matrix with its chosen values, on the test segments."""
 
 from psrcore.experiments.compare import DECLARATION, run_point
-from psrcore.experiments.compare_worlds import load_world, training_prefix
+from psrcore.experiments.compare_worlds import load_world
 from psrcore.selection import point_values, read_chosen
 from psrcore.utils import limit_blas_threads, log_to_file, save_run_params, write_table
 
@@ -12,8 +12,7 @@ chosen = read_chosen(snakemake.input.selection, DECLARATION, point, params.tune)
 log.info("cell %s, chosen on validation %s", point, chosen)
 with limit_blas_threads(snakemake.threads):
     files = {split: list(snakemake.input[split]) for split in ("train", "validation", "test")}
-    world = load_world(point["world"], params.kind, files, params.settings)
-    world = world.with_train(training_prefix(world.train, point["train_size"]))
+    world = load_world(point["world"], params.kind, files, params.settings, params.seeds)
     scores = run_point(world, point, params.settings["model"], params.knn, chosen, params.seeds)
 log.info("scores:\n%s", scores.to_string())
 write_table(scores, snakemake.output.scores)

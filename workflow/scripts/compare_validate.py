@@ -1,7 +1,7 @@
 """Rule compare_validate: every tuned candidate of one cell, scored on the validation segments."""
 
 from psrcore.experiments.compare import run_validation
-from psrcore.experiments.compare_worlds import load_world, training_prefix
+from psrcore.experiments.compare_worlds import load_world
 from psrcore.selection import point_values
 from psrcore.utils import limit_blas_threads, log_to_file, save_run_params, write_table
 
@@ -11,8 +11,7 @@ params = snakemake.params
 log.info("validation candidate %s", point)
 with limit_blas_threads(snakemake.threads):
     files = {split: list(snakemake.input[split]) for split in ("train", "validation")}
-    world = load_world(point["world"], params.kind, files, params.settings)
-    world = world.with_train(training_prefix(world.train, point["train_size"]))
+    world = load_world(point["world"], params.kind, files, params.settings, params.seeds)
     scores = run_validation(
         world, point, params.settings["model"], params.knn, params.tune, params.seeds
     )
