@@ -223,6 +223,8 @@ class KernelRegression(_Regressor):
         """Kernel-weighted average of the training outputs, shape (n_samples[, n_outputs])."""
         check_is_fitted(self, "X_train_")
         X = validate_data(self, X, dtype=np.float64, reset=False)
+        # each distinct input once: one-hot (discrete) actions repeat on every step
+        X, inverse = np.unique(X, axis=0, return_inverse=True)
         chunk = max(1, _CHUNK_ELEMENTS // len(self.X_train_))
         predictions = np.empty((len(X), self.y_train_.shape[1]))
         for start in range(0, len(X), chunk):
@@ -231,7 +233,7 @@ class KernelRegression(_Regressor):
             weights = np.exp(squared * (-0.5 / self.bandwidth_**2))
             weights /= weights.sum(axis=1, keepdims=True)
             predictions[start : start + chunk] = weights @ self.y_train_
-        return self._output(predictions)
+        return self._output(predictions[inverse.ravel()])
 
 
 class NearestNeighbor(_Regressor):

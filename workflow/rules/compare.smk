@@ -18,6 +18,10 @@ for _world in COMPARE["worlds"]:
     )  # fmt: skip
 for _model in COMPARE["models"]:
     require_member("compare.models", _model, "the models", COMPARE_DECLARATION.methods)
+# the seeds whose validation scores choose the tuned values (default: the first)
+COMPARE_VALIDATION_SEEDS = COMPARE.get("validation_seeds", COMPARE["seeds"][:1])
+for _seed in COMPARE_VALIDATION_SEEDS:
+    require_member("compare.validation_seeds", _seed, "compare.seeds", COMPARE["seeds"])
 COMPARE_KIND = {w: w if w in DRAKE_WORLDS else "pomdp" for w in COMPARE["worlds"]}
 # training steps each Drake world records (its experiment's data section)
 _compare_drake_steps = {
@@ -160,6 +164,7 @@ rule compare_validate:
         knn=COMPARE["knn"],
         tune=COMPARE.get("tune", {}),
         seeds=COMPARE["seeds"],
+        validation_seeds=COMPARE_VALIDATION_SEEDS,
     script:
         "../scripts/compare_validate.py"
 

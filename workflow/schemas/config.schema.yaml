@@ -171,6 +171,7 @@ properties:
         uniqueItems: true
         items: {type: string}
       seeds: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/seed"}}
+      validation_seeds: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/seed"}}
       tune: {$ref: "#/$defs/tune"}
       selection_metric: {$ref: "#/$defs/selection_metric"}
       knn:
