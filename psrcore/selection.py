@@ -51,7 +51,7 @@ def point_values(instance):
     return {key: parse_value(value) for key, value in dict(instance).items()}
 
 
-def select(scores, keys, tuned, metric, lower_is_better=True, where=None):
+def select(scores, keys, tuned, metric, lower_is_better=True, where=None, allow_unscored=False):
     """Mark the best candidate of each group of ``keys`` by its validation ``metric``.
 
     Parameters
@@ -69,6 +69,9 @@ def select(scores, keys, tuned, metric, lower_is_better=True, where=None):
     where : str or None
         pandas query that keeps the rows holding the score (e.g. ``"step.isna()"``: the
         overall row, not the per-step ones); exactly one row per candidate must remain.
+    allow_unscored : bool, default=False
+        A group with no finite score (no candidate could be fitted) chooses nothing instead
+        of raising; its test point then has no chosen values (:func:`chosen_values` raises).
 
     Returns
     -------
@@ -78,7 +81,7 @@ def select(scores, keys, tuned, metric, lower_is_better=True, where=None):
     Raises
     ------
     SelectionError
-        If a group has no finite score.
+        If a group has no finite score (unless ``allow_unscored``).
     """
     missing = [c for c in [*keys, *tuned, "metric", "value"] if c not in scores]
     if missing:
@@ -99,6 +102,8 @@ def select(scores, keys, tuned, metric, lower_is_better=True, where=None):
     for key, group in rows.groupby(keys, sort=True):
         finite = ranked[group.index][np.isfinite(ranked[group.index])]
         if finite.empty:
+            if allow_unscored:
+                continue
             where = dict(zip(keys, key, strict=True))
             raise SelectionError(f"no finite validation {metric} for {where}")
         rows.loc[finite.idxmin(), "chosen"] = True
@@ -122,7 +127,9 @@ def chosen_values(selection, point, tuned):
     return {name: parse_value(rows.iloc[0][name]) for name in tuned}
 
 
-def selection_table(score_tables, keys, tuned, metric, lower_is_better=True, where=None):
+def selection_table(
+    score_tables, keys, tuned, metric, lower_is_better=True, where=None, allow_unscored=False
+):
     """:func:`select` over the validation tables of every candidate job (in candidate order).
 
     With no tables (nothing tuned) the result is an empty table with the same columns.
@@ -130,7 +137,7 @@ def selection_table(score_tables, keys, tuned, metric, lower_is_better=True, whe
     if not score_tables:
         return pd.DataFrame(columns=[*keys, *tuned, "metric", "score", "chosen"])
     scores = pd.concat(score_tables, ignore_index=True)
-    return select(scores, keys, tuned, metric, lower_is_better, where)
+    return select(scores, keys, tuned, metric, lower_is_better, where, allow_unscored)
 
 
 def read_chosen(path, declaration, point, tune):

@@ -194,7 +194,7 @@ class TPSR(SequenceModel, BaseEstimator):
         discrete = trajectories[0].discrete
         self._validate_params(discrete)
         windows = suffix_windows(trajectories, self.window)
-        if self.n_centers > len(windows):
+        if self.features != "delta" and self.n_centers > len(windows):  # delta: a cap
             raise ValueError(
                 f"n_centers={self.n_centers} must be <= the number of windows={len(windows)}"
             )

@@ -187,3 +187,10 @@ def test_each_seed_of_a_classic_domain_trains_on_its_own_sample():
         np.testing.assert_array_equal(cell.train[0].observations, samples[seed].observations[:30])
     with pytest.raises(ValueError, match="seed=2 has no training sample"):
         world.training(2, 30)
+
+
+def test_a_cell_without_a_fitted_candidate_reports_why(tiger):
+    point = {"world": "tiger", "model": "tpsr_string", "train_size": 100}
+    rows = compare.run_point(tiger, point, PARAMS, KNN, None, seeds=[0, 1])
+    assert rows["value"].isna().all() and (rows["reason"] == compare.NO_CANDIDATE).all()
+    assert len(rows) == 2 * len(compare.METRICS)

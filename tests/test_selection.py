@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 from psrcore.exceptions import SelectionError
-from psrcore.experiments import arcube, inhand, srl, wam
+from psrcore.experiments import arcube, compare, inhand, srl, wam
 from psrcore.experiments.declaration import SELECTED_VARIANT
 from psrcore.selection import (
     candidate_grid,
@@ -16,7 +16,13 @@ from psrcore.selection import (
     selection_table,
 )
 
-DECLARATIONS = [arcube.DECLARATION, inhand.DECLARATION, srl.DECLARATION, wam.DECLARATION]
+DECLARATIONS = [
+    arcube.DECLARATION,
+    compare.DECLARATION,
+    inhand.DECLARATION,
+    srl.DECLARATION,
+    wam.DECLARATION,
+]
 
 
 def _scores(values, width=(1.0, 2.5, "median")):
@@ -69,6 +75,16 @@ def test_select_fails_with_a_typed_error(scores, match):
     with pytest.raises(SelectionError, match=match):
         select(scores, ["method", "seed"], ["width"], "mean_abs_error_deg")
     assert issubclass(SelectionError, ValueError)
+
+
+def test_a_point_no_candidate_could_fit_chooses_nothing_when_allowed():
+    scores = _scores([[np.nan, np.nan, np.nan], [3.0, 1.0, np.nan]])
+    table = select(scores, ["method", "seed"], ["width"], "mean_abs_error_deg",
+                   allow_unscored=True)  # fmt: skip
+    assert list(table.groupby("seed")["chosen"].sum()) == [0, 1]
+    with pytest.raises(SelectionError, match="0 chosen candidates"):
+        chosen_values(table, {"method": "string", "seed": 0}, ["width"])
+    assert chosen_values(table, {"method": "string", "seed": 1}, ["width"]) == {"width": 2.5}
 
 
 def test_chosen_values_round_trip_through_csv(tmp_path):

@@ -91,9 +91,11 @@ DECLARATION = Experiment(
     metrics=tuple(Metric(name, "scores.csv") for name in _INDEXED),
     selection_metric="normalised_squared_error",
     tunables=(Tunable("rank", "model", "an integer >= 1", _is_rank, TPSR_MODELS),),
+    allow_unscored=True,
 )
 NO_STATE = "history-free model: no state"
 NO_LABELS = "the world has no ground-truth labels"
+NO_CANDIDATE = "no tuned candidate could be fitted on validation (compare_selection.csv)"
 
 
 def cannot_run(model, kind):
@@ -257,7 +259,12 @@ def run_validation(world, point, params, knn, tune, seeds):
 
 
 def run_point(world, point, params, knn, chosen, seeds):
-    """One cell with its chosen values on the test segments, per seed (rule compare_point)."""
+    """One cell with its chosen values on the test segments, per seed (rule compare_point).
+
+    ``chosen`` None: no candidate could be fitted on validation; the rows say so.
+    """
+    if chosen is None:
+        return reason_rows([{**DECLARATION.table_point(point), "reason": NO_CANDIDATE}], seeds)
     settings = point_model_params(point, params, chosen)
     tables = [
         _with_columns(
@@ -285,4 +292,5 @@ def summarise(table):
         .first()
         .reset_index()
     )
-    return pd.concat([summary, reasons], ignore_index=True).sort_values(keys, kind="stable")
+    summary = pd.concat([summary, reasons], ignore_index=True).sort_values(keys, kind="stable")
+    return summary.assign(reason=summary["reason"].fillna(""))

@@ -93,6 +93,9 @@ class Experiment:
         Name of the validation metric that picks tuned values (None: nothing tuned).
     tunables : tuple of Tunable
     paper_rules : tuple of PaperRule
+    allow_unscored : bool
+        A sweep point whose every candidate fails on validation chooses nothing (its test
+        run reports why) instead of stopping the selection (:func:`psrcore.selection.select`).
     """
 
     name: str
@@ -104,6 +107,7 @@ class Experiment:
     selection_metric: str | None = None
     tunables: tuple = ()
     paper_rules: tuple = ()
+    allow_unscored: bool = False
 
     def metric(self, name):
         """The :class:`Metric` called ``name``."""

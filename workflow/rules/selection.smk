@@ -30,5 +30,8 @@ rule select:
         lower_is_better=lambda wildcards: get_selection_metric(
             wildcards
         ).lower_is_better,
+        allow_unscored=lambda wildcards: _validation(wildcards)[
+            "declaration"
+        ].allow_unscored,
     script:
         "../scripts/select.py"

@@ -1,5 +1,6 @@
 """Rule compare_point: one cell of the matrix with its chosen values, on the test segments."""
 
+from psrcore.exceptions import SelectionError
 from psrcore.experiments.compare import DECLARATION, run_point
 from psrcore.experiments.compare_worlds import load_world
 from psrcore.selection import point_values, read_chosen
@@ -8,7 +9,10 @@ from psrcore.utils import limit_blas_threads, log_to_file, save_run_params, writ
 log = log_to_file(snakemake.log[0])
 point = point_values(snakemake.params.point)
 params = snakemake.params
-chosen = read_chosen(snakemake.input.selection, DECLARATION, point, params.tune)
+try:
+    chosen = read_chosen(snakemake.input.selection, DECLARATION, point, params.tune)
+except SelectionError:  # every candidate failed on validation: the rows give the reason
+    chosen = None
 log.info("cell %s, chosen on validation %s", point, chosen)
 with limit_blas_threads(snakemake.threads):
     files = {split: list(snakemake.input[split]) for split in ("train", "validation", "test")}

@@ -9,7 +9,8 @@ log = log_to_file(snakemake.log[0])
 params = snakemake.params
 scores = [pd.read_csv(path, dtype={name: str for name in params.tuned}) for path in snakemake.input]
 table = selection_table(
-    scores, params.point_columns, params.tuned, params.metric, params.lower_is_better, params.where
-)
+    scores, params.point_columns, params.tuned, params.metric, params.lower_is_better,
+    params.where, params.allow_unscored,
+)  # fmt: skip
 log.info("selection by validation %s:\n%s", params.metric, table[table["chosen"]].to_string())
 write_table(table, snakemake.output.selection, snakemake.output.selection_md)
