@@ -240,8 +240,8 @@ def run_validation(world, point, params, knn, tune, seeds):
 
     The candidates of a cell share one job (each is its own fit): a job's start-up costs
     more than the fit of a classic domain. A candidate's score is its mean over ``seeds``
-    (the config's validation seeds), and one choice serves every seed of the cell on test. Rows: the point's columns, the candidate's, then
-    ``metric`` and ``value``.
+    (the config's validation seeds), and one choice serves every seed of the cell on test.
+    Rows: the point's columns, the candidate's, then ``metric`` and ``value``.
     """
     tuned = DECLARATION.tuned_names(point["model"], tune)
     tables = []
