@@ -254,5 +254,6 @@ class NearestNeighbor(_Regressor):
         """Output of the nearest training input (Euclidean), shape (n_samples[, n_outputs])."""
         check_is_fitted(self, "X_train_")
         X = validate_data(self, X, dtype=np.float64, reset=False)
-        nearest = pairwise_distances_argmin(X, self.X_train_)
+        X, inverse = np.unique(X, axis=0, return_inverse=True)  # each distinct input once
+        nearest = pairwise_distances_argmin(X, self.X_train_)[inverse.ravel()]
         return self._output(self.y_train_[nearest])

@@ -190,7 +190,20 @@ def test_each_seed_of_a_classic_domain_trains_on_its_own_sample():
 
 
 def test_a_cell_without_a_fitted_candidate_reports_why(tiger):
-    point = {"world": "tiger", "model": "tpsr_string", "train_size": 100}
-    rows = compare.run_point(tiger, point, PARAMS, KNN, None, seeds=[0, 1])
-    assert rows["value"].isna().all() and (rows["reason"] == compare.NO_CANDIDATE).all()
-    assert len(rows) == 2 * len(compare.METRICS)
+    point = {"world": "tiger", "model": "tpsr_string"}
+    rows = compare.run_point(tiger, point, PARAMS, KNN, {100: None, 200: {"rank": 2}}, [0])
+    failed = rows[rows["train_size"] == 100]
+    assert failed["value"].isna().all() and (failed["reason"] == compare.NO_CANDIDATE).all()
+    assert len(failed) == len(compare.METRICS)
+    ran = rows[rows["train_size"] == 200].set_index("metric")
+    assert np.isfinite(ran.loc["normalised_error", "value"])
+
+
+def test_validation_scores_every_candidate_at_every_training_size(tiger):
+    point = {"world": "tiger", "model": "tpsr_indicator"}
+    rows = compare.run_validation(tiger, point, PARAMS, KNN, {"rank": [2, 3]}, [0], [300, 600])
+    scores = rows[rows["metric"] == "normalised_squared_error"]
+    assert sorted(zip(scores["train_size"], scores["rank"], strict=True)) == [
+        (300, 2), (300, 3), (600, 2), (600, 3)
+    ]  # fmt: skip
+    assert set(rows["method"]) == {"tpsr_indicator"}

@@ -15,8 +15,8 @@ pytestmark = [pytest.mark.workflow, pytest.mark.drake]
 NOTEBOOKS = sorted((REPO / "workflow" / "notebooks").glob("*.ipynb"))
 # test jobs of the tiny sweep: 2 sizes x 2 planners x 1 seed; 2 features x 3 variants (selected
 # and 2 paper rules); 2 srl data sets; HSE-PSR x 2 variants + 2 baselines; 5 benchmarks;
-# the matrix: 8 models x 2 tiger sizes + 7 models (no exact filter) on inhand and on wam
-JOBS = {"arcube": 4, "compare": 30, "inhand": 6, "srl": 2, "wam": 4, "bench": 5}
+# the matrix: one job per world and model, 8 on tiger, 7 (no exact filter) on inhand and wam
+JOBS = {"arcube": 4, "compare": 22, "inhand": 6, "srl": 2, "wam": 4, "bench": 5}
 
 
 def _comparable(table):

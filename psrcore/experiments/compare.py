@@ -73,7 +73,9 @@ def _is_rank(value):
     return isinstance(value, int) and not isinstance(value, bool) and value >= 1
 
 
-# the run index's columns: the metrics every cell that runs has (the others are in compare.csv)
+# the run index's columns: the metrics every cell that runs has (the others are in compare.csv),
+# at the job's largest training size
+_LARGEST = "train_size == train_size.max()"
 _INDEXED = (
     "normalised_error",
     "normalised_squared_error",
@@ -88,10 +90,11 @@ DECLARATION = Experiment(
     method_axis="model",
     methods=MODELS,
     point_rule="compare_point",
-    metrics=tuple(Metric(name, "scores.csv") for name in _INDEXED),
+    metrics=tuple(Metric(name, "scores.csv", where=_LARGEST) for name in _INDEXED),
     selection_metric="normalised_squared_error",
     tunables=(Tunable("rank", "model", "an integer >= 1", _is_rank, TPSR_MODELS),),
     allow_unscored=True,
+    inner_axes=("train_size",),
 )
 NO_STATE = "history-free model: no state"
 NO_LABELS = "the world has no ground-truth labels"
@@ -235,45 +238,49 @@ def point_model_params(point, params, chosen):
     return DECLARATION.point_parameters(point, {"model": params}, chosen)["model"]
 
 
-def run_validation(world, point, params, knn, tune, seeds):
+def run_validation(world, point, params, knn, tune, seeds, train_sizes):
     """Validation scores of every candidate of ``tune`` for one cell (rule compare_validate).
 
-    The candidates of a cell share one job (each is its own fit): a job's start-up costs
-    more than the fit of a classic domain. A candidate's score is its mean over ``seeds``
-    (the config's validation seeds), and one choice serves every seed of the cell on test.
-    Rows: the point's columns, the candidate's, then ``metric`` and ``value``.
+    One job per world and model runs every training size and candidate (each its own fit):
+    a job's start-up costs more than the fit of a classic domain. A candidate's score is its
+    mean over ``seeds`` (the config's validation seeds), and one choice per training size
+    serves every seed on test. Rows: the point's columns, ``train_size``, the candidate's,
+    then ``metric`` and ``value``.
     """
     tuned = DECLARATION.tuned_names(point["model"], tune)
     tables = []
-    for candidate in candidate_grid({name: tune[name] for name in tuned}):
+    for train_size, candidate in itertools.product(
+        train_sizes, candidate_grid({name: tune[name] for name in tuned})
+    ):
         settings = point_model_params(point, params, candidate)
         per_seed = [
-            evaluate_cell(point["model"], world.training(seed, point["train_size"]),
-                          settings, seed, world.validation, knn)
+            evaluate_cell(point["model"], world.training(seed, train_size), settings, seed,
+                          world.validation, knn)
             for seed in seeds
         ]  # fmt: skip
         values = np.mean([rows["value"].to_numpy(dtype=float) for rows in per_seed], axis=0)
-        rows = per_seed[0].assign(value=values)
-        tables.append(_with_columns(rows, {**DECLARATION.table_point(point), **candidate}))
+        columns = {**DECLARATION.table_point(point), "train_size": train_size, **candidate}
+        tables.append(_with_columns(per_seed[0].assign(value=values), columns))
     return pd.concat(tables, ignore_index=True)
 
 
 def run_point(world, point, params, knn, chosen, seeds):
-    """One cell with its chosen values on the test segments, per seed (rule compare_point).
+    """One model on one world with its chosen values on the test segments (rule compare_point).
 
-    ``chosen`` None: no candidate could be fitted on validation; the rows say so.
+    ``chosen`` maps each training size to its chosen values, or to None when no candidate
+    could be fitted on validation (the rows say so). Rows per training size and seed.
     """
-    if chosen is None:
-        return reason_rows([{**DECLARATION.table_point(point), "reason": NO_CANDIDATE}], seeds)
-    settings = point_model_params(point, params, chosen)
-    tables = [
-        _with_columns(
-            evaluate_cell(point["model"], world.training(seed, point["train_size"]),
-                          settings, seed, world.test, knn),
-            {**DECLARATION.table_point(point), "seed": seed},
-        )
-        for seed in seeds
-    ]  # fmt: skip
+    tables = []
+    for train_size, values in chosen.items():
+        columns = {**DECLARATION.table_point(point), "train_size": train_size}
+        if values is None:
+            tables.append(reason_rows([{**columns, "reason": NO_CANDIDATE}], seeds))
+            continue
+        settings = point_model_params(point, params, values)
+        for seed in seeds:
+            rows = evaluate_cell(point["model"], world.training(seed, train_size), settings,
+                                 seed, world.test, knn)  # fmt: skip
+            tables.append(_with_columns(rows, {**columns, "seed": seed}))
     return pd.concat(tables, ignore_index=True)
 
 

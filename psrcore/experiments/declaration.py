@@ -96,6 +96,9 @@ class Experiment:
     allow_unscored : bool
         A sweep point whose every candidate fails on validation chooses nothing (its test
         run reports why) instead of stopping the selection (:func:`psrcore.selection.select`).
+    inner_axes : tuple of str
+        Columns a point's job loops over inside (its tables hold them, e.g. the training
+        sizes of ``compare``); the selection chooses per value of them too.
     """
 
     name: str
@@ -108,6 +111,7 @@ class Experiment:
     tunables: tuple = ()
     paper_rules: tuple = ()
     allow_unscored: bool = False
+    inner_axes: tuple = ()
 
     def metric(self, name):
         """The :class:`Metric` called ``name``."""

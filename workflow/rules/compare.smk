@@ -64,19 +64,18 @@ COMPARE_DATA = lambda wildcards: (
     else EXPERIMENTS[COMPARE_KIND[wildcards.world]]["split_data"]
 )
 _compare_cells = [
-    (world, model, train_size)
-    for world, kind in COMPARE_KIND.items()
-    for model in COMPARE["models"]
-    for train_size in COMPARE[kind]["train_sizes"]
+    (world, model) for world in COMPARE_KIND for model in COMPARE["models"]
 ]
 # a cell that cannot run gets no job, only its rows with the reason (rule compare_tables)
 COMPARE_SKIPPED = [
     {"world": w, "model": m, "train_size": n, "reason": reason}
-    for w, m, n in _compare_cells
+    for w, m in _compare_cells
     if (reason := cannot_run(m, COMPARE_KIND[w]))
+    for n in COMPARE[COMPARE_KIND[w]]["train_sizes"]
 ]
-_compare_columns = ["world", "model", "train_size"]
-# one job per cell runs every seed (a classic domain's fit is shorter than a job's start)
+_compare_columns = ["world", "model"]
+# one job per world and model runs every training size and seed (compare.run_point): a
+# classic domain's fit is shorter than a job's start
 COMPARE_SPACE = sweep_space(
     [cell for cell in _compare_cells if not cannot_run(cell[1], COMPARE_KIND[cell[0]])],
     _compare_columns,
@@ -161,6 +160,9 @@ rule compare_validate:
         point=COMPARE_VALIDATION_SPACE.instance,
         kind=lambda wildcards: COMPARE_KIND[wildcards.world],
         settings=lambda wildcards: COMPARE[COMPARE_KIND[wildcards.world]],
+        train_sizes=lambda wildcards: COMPARE[COMPARE_KIND[wildcards.world]][
+            "train_sizes"
+        ],
         knn=COMPARE["knn"],
         tune=COMPARE.get("tune", {}),
         seeds=COMPARE["seeds"],
@@ -189,6 +191,9 @@ rule compare_point:
         point=COMPARE_SPACE.instance,
         kind=lambda wildcards: COMPARE_KIND[wildcards.world],
         settings=lambda wildcards: COMPARE[COMPARE_KIND[wildcards.world]],
+        train_sizes=lambda wildcards: COMPARE[COMPARE_KIND[wildcards.world]][
+            "train_sizes"
+        ],
         knn=COMPARE["knn"],
         tune=COMPARE.get("tune", {}),
         seeds=COMPARE["seeds"],

@@ -15,11 +15,13 @@ def get_validation_scores(wildcards):
 
 
 def get_selection_keys(wildcards):
-    """The sweep-point columns a choice is made for: the validation columns not tuned."""
+    """The columns a choice is made for: the validation columns not tuned, the inner axes."""
     tuned = config[wildcards.experiment].get("tune", {})
     entry = _validation(wildcards)
     columns = entry["validation_space"].dataframe.columns
-    return entry["declaration"].table_columns([c for c in columns if c not in tuned])
+    declaration = entry["declaration"]
+    keys = [c for c in columns if c not in tuned]
+    return declaration.table_columns(keys) + list(declaration.inner_axes)
 
 
 def get_selection_metric(wildcards):

@@ -9,10 +9,15 @@ from psrcore.utils import limit_blas_threads, log_to_file, save_run_params, writ
 log = log_to_file(snakemake.log[0])
 point = point_values(snakemake.params.point)
 params = snakemake.params
-try:
-    chosen = read_chosen(snakemake.input.selection, DECLARATION, point, params.tune)
-except SelectionError:  # every candidate failed on validation: the rows give the reason
-    chosen = None
+chosen = {}
+for train_size in params.train_sizes:
+    try:
+        chosen[train_size] = read_chosen(
+            snakemake.input.selection, DECLARATION, {**point, "train_size": train_size},
+            params.tune,
+        )  # fmt: skip
+    except SelectionError:  # every candidate failed on validation: the rows give the reason
+        chosen[train_size] = None
 log.info("cell %s, chosen on validation %s", point, chosen)
 with limit_blas_threads(snakemake.threads):
     files = {split: list(snakemake.input[split]) for split in ("train", "validation", "test")}

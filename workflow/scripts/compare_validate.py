@@ -13,8 +13,9 @@ with limit_blas_threads(snakemake.threads):
     files = {split: list(snakemake.input[split]) for split in ("train", "validation")}
     world = load_world(point["world"], params.kind, files, params.settings, params.seeds)
     scores = run_validation(
-        world, point, params.settings["model"], params.knn, params.tune, params.validation_seeds
-    )
+        world, point, params.settings["model"], params.knn, params.tune,
+        params.validation_seeds, params.train_sizes,
+    )  # fmt: skip
 log.info("validation scores:\n%s", scores.to_string())
 write_table(scores, snakemake.output.scores)
 save_run_params(snakemake.output.params, params, snakemake.threads)
