@@ -207,3 +207,9 @@ def test_validation_scores_every_candidate_at_every_training_size(tiger):
         (300, 2), (300, 3), (600, 2), (600, 3)
     ]  # fmt: skip
     assert set(rows["method"]) == {"tpsr_indicator"}
+
+
+def test_selection_sees_every_training_size():
+    metric = compare.DECLARATION.metric(compare.DECLARATION.selection_metric)
+    assert metric.where is None  # a query here would drop training sizes from selection
+    assert compare.DECLARATION.inner_axes == ("train_size",)

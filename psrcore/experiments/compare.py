@@ -73,9 +73,8 @@ def _is_rank(value):
     return isinstance(value, int) and not isinstance(value, bool) and value >= 1
 
 
-# the run index's columns: the metrics every cell that runs has (the others are in compare.csv),
-# at the job's largest training size
-_LARGEST = "train_size == train_size.max()"
+# the run index's columns (means over the job's training sizes and seeds): the metrics every
+# cell that runs has (the others are in compare.csv)
 _INDEXED = (
     "normalised_error",
     "normalised_squared_error",
@@ -90,7 +89,7 @@ DECLARATION = Experiment(
     method_axis="model",
     methods=MODELS,
     point_rule="compare_point",
-    metrics=tuple(Metric(name, "scores.csv", where=_LARGEST) for name in _INDEXED),
+    metrics=tuple(Metric(name, "scores.csv") for name in _INDEXED),
     selection_metric="normalised_squared_error",
     tunables=(Tunable("rank", "model", "an integer >= 1", _is_rank, TPSR_MODELS),),
     allow_unscored=True,
