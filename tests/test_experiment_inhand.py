@@ -144,7 +144,7 @@ def test_goal_summary_counts_seeds_reaching_at_least_three_goals():
         for seed, values in per_seed.items()
         for g, v in enumerate(values)
     ]
-    summary = summarise_goals(pd.DataFrame(rows))
+    summary = summarise_goals(pd.DataFrame(rows), max_steps=20)
     every, new = summary.iloc[-2], summary.iloc[-1]
     assert every["goal"] == "at least 3 of 4" and every["goal_index"] == 4
     assert every["success_rate"] == 0.5 and every["success_rate_seeds"] == 2

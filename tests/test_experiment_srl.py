@@ -91,6 +91,9 @@ def test_summary_gives_a_cell_per_method_and_metric_with_intervals():
     )
     summary, table = summarise_scores(tidy)
     assert list(table["method"]) == ["ground_truth", "pca"]  # METHODS order
-    row = summary.query("method == 'pca' and metric == 'gtc'").iloc[0]
+    row = summary.query("method == 'pca' and metric == 'knn_mse'").iloc[0]
     assert row["mean"] == pytest.approx(1.0) and row["low"] < 1.0 < row["high"]
+    # the t interval of (0, 1, 2) is [-1.48, 3.48]: GTC's is cut to its range [0, 1]
+    gtc = summary.query("method == 'pca' and metric == 'gtc'").iloc[0]
+    assert (gtc["low"], gtc["high"]) == (0.0, 1.0)
     assert table.columns.tolist() == ["data", "method", *METRICS]

@@ -146,7 +146,32 @@ def test_group_intervals_by_hand():
     np.testing.assert_allclose(
         table.iloc[0, 2:].astype(float), [3, 2, 2 - half, 2 + half], rtol=1e-6
     )
-    np.testing.assert_allclose(table.iloc[1, 2:].astype(float), [1, 5, 5, 5])  # one value
+    # one value: no interval, not a zero-width one
+    np.testing.assert_allclose(table.iloc[1, 2:].astype(float), [1, 5, np.nan, np.nan])
+
+
+def test_mean_interval_of_a_count_stays_in_its_range():
+    from psrcore.utils.stats import mean_interval
+
+    # pushes per goal of 2 seeds, 1 and 20 (the t interval is 10.5 +- 120.7)
+    low, high = mean_interval([1.0, 20.0])
+    np.testing.assert_allclose([low, high], 10.5 + np.array([-1, 1]) * 12.706205 * 9.5)
+    assert mean_interval([1.0, 20.0], bounds=(0, 20)) == (0.0, 20.0)
+    assert mean_interval([10.0, 11.0, 12.0], bounds=(0, None)) == mean_interval([10, 11, 12])
+    assert mean_interval([4.0, 4.0, 4.0], bounds=(0, 10)) == (4.0, 4.0)  # no spread
+
+
+def test_wilson_interval_matches_the_formula_and_refuses_fractions():
+    from psrcore.utils.stats import wilson_interval
+
+    z = 1.959964  # Wilson (1927) by hand, 3 successes of 5
+    n, p = 5, 0.6
+    centre = (p + z**2 / (2 * n)) / (1 + z**2 / n)
+    half = z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / (1 + z**2 / n)
+    np.testing.assert_allclose(wilson_interval(3, 5), [centre - half, centre + half], rtol=1e-6)
+    assert wilson_interval(0, 1)[0] == 0.0 and np.isnan(wilson_interval(0, 0)).all()
+    with pytest.raises(ValueError, match="successes=2.5 must be an integer"):
+        wilson_interval(2.5, 5)
 
 
 def test_group_intervals_proportion_is_wilson():

@@ -122,7 +122,8 @@ def summarise(trial_table):
     Columns: ``n_objects, planner, trials, recognition_rate, mean_actions,
     mean_planning_time_s`` (seconds per action selection, i.e. total planning
     time over total actions), plus 95% intervals: Wilson for the recognition
-    rate, Student t for the mean number of actions.
+    rate, Student t for the mean number of actions (never below 0; NaN for one
+    trial).
     """
     wide = trial_table.pivot_table(
         index=["n_objects", "method", "seed", "trial"], columns="metric", values="value"
@@ -131,7 +132,7 @@ def summarise(trial_table):
     for (n_objects, planner), group in wide.groupby(["n_objects", "method"], sort=True):
         n = len(group)
         low, high = wilson_interval(group["recognised"].sum(), n)
-        actions_low, actions_high = mean_interval(group["n_actions"])
+        actions_low, actions_high = mean_interval(group["n_actions"], bounds=(0, None))
         total_actions = group["n_actions"].sum()
         rows.append(
             {

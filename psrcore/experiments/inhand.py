@@ -246,20 +246,27 @@ def _summary_keys(tidy):
 
 
 def summarise_filtering(tidy):
-    """Overall filtering error per sweep point but the seed: mean and 95% CI over seeds."""
+    """Overall filtering error per sweep point but the seed: mean and 95% CI over seeds.
+
+    Intervals stay inside the errors' ranges: >= 0 deg, and <= 90 deg for the axis error.
+    """
     keys = _summary_keys(tidy)
     overall = tidy[tidy["step"].isna()]
     error = _summarise(
-        overall[overall["metric"] == "mean_abs_error_deg"], keys, "mean_abs_error_deg"
-    )
+        overall[overall["metric"] == "mean_abs_error_deg"], keys, "mean_abs_error_deg",
+        bounds=(0, None),
+    )  # fmt: skip
     axis = _summarise(
-        overall[overall["metric"] == "mean_axis_error_deg"], keys, "mean_axis_error_deg"
-    )
+        overall[overall["metric"] == "mean_axis_error_deg"], keys, "mean_axis_error_deg",
+        bounds=(0, 90),
+    )  # fmt: skip
     return error.merge(axis, on=keys, how="left")
 
 
-def summarise_goals(tidy, min_goals=3):
+def summarise_goals(tidy, max_steps, min_goals=3):
     """Per goal and sweep point: success rate (Wilson 95% CI) and steps (t CI) over seeds.
+
+    The steps' interval stays inside [0, ``max_steps``] (the pushes a goal is given).
 
     Two last rows per sweep point are shares of seeds whose closed-loop run reached at
     least ``min_goals`` of the ``n`` goals: ``"at least {min_goals} of {n}"`` counts every
@@ -286,12 +293,13 @@ def summarise_goals(tidy, min_goals=3):
         per_seed["goal"] = [f"at least {min_goals} of {n}{suffix}" for n in per_seed["n_goals"]]
         rows.append(per_seed)
     success = _summarise(pd.concat(rows, ignore_index=True), keys, "success_rate", proportion=True)
-    steps = _summarise(tidy[tidy["metric"] == "steps"].dropna(subset=["value"]), keys, "steps")
+    reached = tidy[tidy["metric"] == "steps"].dropna(subset=["value"])
+    steps = _summarise(reached, keys, "steps", bounds=(0, max_steps))
     return success.merge(steps, on=keys, how="left")
 
 
-def _summarise(rows, keys, name, proportion=False):
-    summary = group_intervals(rows, keys, proportion=proportion)
+def _summarise(rows, keys, name, proportion=False, bounds=(None, None)):
+    summary = group_intervals(rows, keys, proportion=proportion, bounds=bounds)
     summary.columns = [*keys, f"{name}_seeds", name, f"{name}_ci95_low", f"{name}_ci95_high"]
     return summary
 

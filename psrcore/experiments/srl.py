@@ -34,6 +34,13 @@ from psrcore.utils.stats import group_intervals
 
 METHODS = ("ground_truth", "supervised", "psr", "pca", "autoencoder", "robotic_priors")
 METRICS = ("knn_mse", "nieqa_local", "nieqa_global", "gtc")
+# the values each metric takes (KNN-MSE >= 0; NIEQA and GTC in [0, 1])
+METRIC_RANGES = {
+    "knn_mse": (0, None),
+    "nieqa_local": (0, 1),
+    "nieqa_global": (0, 1),
+    "gtc": (0, 1),
+}
 _ACTION_CLUSTERS = 16
 _LOG = logging.getLogger(__name__)
 DATA = ("inhand", "wam")
@@ -222,10 +229,19 @@ def score_rows(states, ground_truth, k=5, n_neighbors=10, random_state=0):
 
 
 def summarise_scores(tidy):
-    """Per data set, method and metric: mean and 95% CI over seeds, one column per metric."""
-    summary = group_intervals(tidy, ["data", "method", "metric"]).rename(
-        columns={"n": "seeds", "ci95_low": "low", "ci95_high": "high"}
-    )
+    """Per data set, method and metric: mean and 95% CI over seeds, one column per metric.
+
+    Each interval stays inside its metric's range (:data:`METRIC_RANGES`); one seed has none.
+    """
+    keys = ["data", "method", "metric"]
+    summary = pd.concat(
+        [
+            group_intervals(tidy[tidy["metric"] == metric], keys, bounds=METRIC_RANGES[metric])
+            for metric in METRICS
+            if (tidy["metric"] == metric).any()
+        ],
+        ignore_index=True,
+    ).rename(columns={"n": "seeds", "ci95_low": "low", "ci95_high": "high"})
     order = {method: index for index, method in enumerate(METHODS)}
     summary["cell"] = [
         f"{m:.4g} [{lo:.4g}, {hi:.4g}]"

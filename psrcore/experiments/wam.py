@@ -318,13 +318,13 @@ def per_start_metrics(steps):
 
 
 def summarise_metrics(metrics):
-    """Mean and 95% CI over start points and seeds of every per-start metric."""
-    return group_intervals(metrics, [*_summary_keys(metrics), "metric"])
+    """Mean and 95% CI over start points and seeds of every per-start metric (MSE >= 0)."""
+    return group_intervals(metrics, [*_summary_keys(metrics), "metric"], bounds=(0, None))
 
 
 def summarise_steps(steps):
-    """Per step (Figs. 5A, 5B): mean and 95% CI over start points and seeds."""
-    return group_intervals(steps, [*_summary_keys(steps), "phase", "step"])
+    """Per step (Figs. 5A, 5B): mean and 95% CI over start points and seeds (MSE >= 0)."""
+    return group_intervals(steps, [*_summary_keys(steps), "phase", "step"], bounds=(0, None))
 
 
 def _summary_keys(table):

@@ -210,6 +210,8 @@ rule inhand_tables:
     conda:
         "../envs/psrcore.yaml"
     threads: 1
+    params:
+        max_steps=INHAND["goals_max_steps"],
     script:
         "../scripts/inhand_tables.py"
 

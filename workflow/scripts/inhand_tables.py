@@ -10,7 +10,7 @@ with limit_blas_threads(snakemake.threads):
     filtering = pd.concat([pd.read_csv(p) for p in snakemake.input.filtering], ignore_index=True)
     goals = pd.concat([pd.read_csv(p) for p in snakemake.input.goals], ignore_index=True)
     filtering_summary = summarise_filtering(filtering)
-    goals_summary = summarise_goals(goals)
+    goals_summary = summarise_goals(goals, snakemake.params.max_steps)
 log.info("filtering:\n%s\ngoals:\n%s", filtering_summary, goals_summary)
 write_table(filtering, snakemake.output.filtering)
 write_table(goals, snakemake.output.goals)
