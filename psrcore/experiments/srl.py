@@ -244,7 +244,7 @@ def summarise_scores(tidy):
     ).rename(columns={"n": "seeds", "ci95_low": "low", "ci95_high": "high"})
     order = {method: index for index, method in enumerate(METHODS)}
     summary["cell"] = [
-        f"{m:.4g} [{lo:.4g}, {hi:.4g}]"
+        f"{m:.4g} [{lo:.4g}, {hi:.4g}]" if np.isfinite(lo) else f"{m:.4g} (one seed)"
         for m, lo, hi in summary[["mean", "low", "high"]].itertuples(index=False)
     ]
     table = summary.pivot_table(
