@@ -25,6 +25,7 @@ from psrcore.base import SequenceModel, check_on_invalid
 from psrcore.data import Trajectory, as_trajectory_list
 from psrcore.exceptions import InvalidStateError, UnseenActionError
 from psrcore.kernels import subsample_median_bandwidth
+from psrcore.utils.random import check_random_state
 
 __all__ = ["KernelRegression", "NearestNeighbor"]
 
@@ -169,8 +170,9 @@ class KernelRegression(_Regressor):
         Kernel width; "median" is the median pairwise distance of the training
         inputs (on a seeded subsample of 2000 rows). If all training inputs
         coincide the width does not matter and is set to 1.
-    random_state : int, default=0
-        Seed of the median-trick subsample.
+    random_state : None, int or numpy.random.Generator, default=0
+        Seed of the median-trick subsample
+        (:func:`psrcore.utils.random.check_random_state`).
 
     Attributes
     ----------
@@ -193,6 +195,7 @@ class KernelRegression(_Regressor):
     def fit(self, X, y=None):
         """Store the training pairs (``X, y``, or trajectories) and set the bandwidth."""
         bandwidth = self.bandwidth
+        check_random_state(self.random_state)
         if isinstance(bandwidth, str):
             if bandwidth != "median":
                 raise ValueError(f"bandwidth={bandwidth!r} must be 'median' or a positive number")

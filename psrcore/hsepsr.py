@@ -76,7 +76,7 @@ from psrcore.base import SequenceModel, check_on_invalid
 from psrcore.data import as_trajectory_list
 from psrcore.exceptions import InvalidStateError, UnseenActionError
 from psrcore.kernels import GaussianKernel, incomplete_cholesky, subsample_median_bandwidth
-from psrcore.utils import make_rng
+from psrcore.utils.random import check_random_state
 from psrcore.utils.validation import check_int
 
 __all__ = ["HSEPSR"]
@@ -260,8 +260,9 @@ class HSEPSR(SequenceModel, BaseEstimator):
         Relative residual trace at which an incomplete Cholesky stops early.
     block_size : int, default=64
         Kernel columns evaluated together in the incomplete Cholesky.
-    random_state : int, default=0
-        Seed of the bandwidth subsamples and the pivot draws.
+    random_state : None, int or numpy.random.Generator, default=0
+        Seed of the bandwidth subsamples and the pivot draws
+        (:func:`psrcore.utils.random.check_random_state`).
 
     Attributes
     ----------
@@ -309,7 +310,7 @@ class HSEPSR(SequenceModel, BaseEstimator):
             _check_positive("observation_ridge", self.observation_ridge)
         check_int("test_length", self.test_length, 1)
         check_int("block_size", self.block_size, 1)
-        check_int("random_state", self.random_state, 0)
+        check_random_state(self.random_state)
         if isinstance(self.tol, bool) or not isinstance(self.tol, numbers.Real):
             raise TypeError(f"tol={self.tol!r} must be a number")
         if not 0 <= self.tol < 1:
@@ -353,7 +354,7 @@ class HSEPSR(SequenceModel, BaseEstimator):
 
     def _fit_scaling(self, actions, observations, samples, bandwidths):
         """Median-trick bandwidths and unit-bandwidth copies of the steps."""
-        rng = make_rng(self.random_state, 0)
+        rng = check_random_state(self.random_state, 0)
         sigma = []
         for spec, values in zip(bandwidths, (actions, observations), strict=True):
             # the median trick on a seeded subsample of the samples (never a copy of all)
@@ -380,7 +381,7 @@ class HSEPSR(SequenceModel, BaseEstimator):
             self.rank,
             tol=self.tol,
             block_size=self.block_size,
-            random_state=make_rng(self.random_state, key),
+            random_state=check_random_state(self.random_state, key),
             return_nearest=nearest,
         )
 

@@ -33,6 +33,7 @@ import numpy as np
 from scipy.linalg import solve_triangular
 
 from psrcore.features.rbf import median_bandwidth
+from psrcore.utils.random import check_random_state
 from psrcore.utils.validation import check_int
 
 __all__ = [
@@ -67,7 +68,8 @@ def subsample_median_bandwidth(X, max_samples=2000, random_state=0):
     """
     X = np.asarray(X)
     if len(X) > max_samples:
-        rows = np.sort(np.random.default_rng(random_state).choice(len(X), max_samples, False))
+        rng = check_random_state(random_state)
+        rows = np.sort(rng.choice(len(X), max_samples, False))
         X = X[rows]
     return median_bandwidth(X, max_samples=max_samples, random_state=random_state)
 
@@ -290,7 +292,7 @@ def incomplete_cholesky(
     nearest = np.zeros(n_samples, dtype=int) if return_nearest else None
     best = np.full(n_samples, -np.inf) if return_nearest else None
     floor = 1e-12 * residual.max(initial=0.0)  # a Schur complement below this is round-off
-    rng = np.random.default_rng(random_state)
+    rng = check_random_state(random_state)
     k = 0
     while k < rank:
         remaining = residual.sum()

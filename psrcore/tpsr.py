@@ -21,6 +21,8 @@ baseline of [1], no actions) or the gap-weighted string kernel over the
 alternating action and observation symbols (§IV-B).
 """
 
+import numbers
+
 import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
@@ -30,7 +32,8 @@ from psrcore.data import as_trajectory_list, suffix_windows
 from psrcore.exceptions import InvalidStateError, UnseenActionError, UnseenObservationError
 from psrcore.features import RBFFeatures, StringKernelFeatures, Symbolizer, gaussian_kernel
 from psrcore.features.rbf import resolve_bandwidth
-from psrcore.utils.validation import check_int
+from psrcore.utils.random import check_random_state
+from psrcore.utils.validation import check_int, check_real
 
 FEATURES = ("string", "rbf")
 OBSERVATION_KERNELS = ("rbf", "delta")
@@ -39,6 +42,17 @@ OBSERVATION_KERNELS = ("rbf", "delta")
 def _check_choice(name, value, choices):
     if value not in choices:
         raise ValueError(f"{name}={value!r} must be one of {choices}")
+
+
+def _check_bandwidth(name, value):
+    expected = f"{name}={value!r} must be 'median' or a positive number"
+    if isinstance(value, str):
+        if value != "median":
+            raise ValueError(expected)
+    elif isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(expected)
+    elif not value > 0:
+        raise ValueError(expected)
 
 
 def _padded(trajectories):
@@ -89,8 +103,9 @@ class TPSR(SequenceModel, BaseEstimator):
         String-kernel subsequence length p.
     energy : float, default=0.99
         Fraction used to pick the rank when ``rank=None``.
-    random_state : int, default=0
-        Seed for the centre choice and k-means.
+    random_state : None, int or numpy.random.Generator, default=0
+        Seed for the centre choice and k-means
+        (:func:`psrcore.utils.random.check_random_state`).
 
     Attributes
     ----------
@@ -144,12 +159,19 @@ class TPSR(SequenceModel, BaseEstimator):
             check_int("rank", self.rank, 1)
         check_int("window", self.window, 1)
         check_int("n_centers", self.n_centers, 1)
+        check_int("n_symbols", self.n_symbols, 1)
+        check_int("n_observation_centers", self.n_observation_centers, 1)
+        check_int("subsequence_length", self.subsequence_length, 1)
+        check_real("decay", self.decay, 0.0, 1.0, low_inclusive=False)
+        check_real("energy", self.energy, 0.0, 1.0, low_inclusive=False)
+        _check_bandwidth("bandwidth", self.bandwidth)
+        if self.observation_bandwidth is not None:
+            _check_bandwidth("observation_bandwidth", self.observation_bandwidth)
+        check_random_state(self.random_state)
         _check_choice("features", self.features, FEATURES)
         _check_choice("obs_kernel", self.obs_kernel, OBSERVATION_KERNELS)
         if self.obs_kernel == "delta" and not discrete:
             raise ValueError("obs_kernel='delta' needs discrete (1-D integer) observations")
-        if not 0 < self.energy <= 1:
-            raise ValueError(f"energy={self.energy} must be in (0, 1]")
 
     def fit(self, trajectories, y=None):
         """Learn b_star, b_inf and B_ao from trajectories (Alg. 1)."""
@@ -163,7 +185,7 @@ class TPSR(SequenceModel, BaseEstimator):
             raise ValueError(
                 f"n_centers={self.n_centers} must be <= the number of windows={len(windows)}"
             )
-        rng = np.random.default_rng(self.random_state)
+        rng = check_random_state(self.random_state)
         steps = np.concatenate([t.observations for t in trajectories])
         self.n_actions_ = int(max(t.actions.max() for t in trajectories)) + 1
         self._fit_observation_encoding(steps, discrete)

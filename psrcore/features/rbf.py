@@ -11,6 +11,8 @@ from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.metrics.pairwise import euclidean_distances
 from sklearn.utils.validation import check_array, check_is_fitted, validate_data
 
+from psrcore.utils.random import check_random_state
+
 
 def median_bandwidth(X, max_samples=2000, random_state=0):
     """Median trick: the median pairwise Euclidean distance between rows of ``X``.
@@ -19,7 +21,7 @@ def median_bandwidth(X, max_samples=2000, random_state=0):
     """
     X = check_array(X, dtype=np.float64)
     if len(X) > max_samples:
-        X = X[np.random.default_rng(random_state).choice(len(X), max_samples, replace=False)]
+        X = X[check_random_state(random_state).choice(len(X), max_samples, replace=False)]
     distances = euclidean_distances(X)
     upper = distances[np.triu_indices(len(X), k=1)]
     median = float(np.median(upper)) if len(upper) else 0.0

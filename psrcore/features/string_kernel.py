@@ -235,6 +235,8 @@ class StringKernelFeatures(TransformerMixin, BaseEstimator):
             raise TypeError(f"subsequence_length={length!r} must be an int >= 1")
         if length < 1:
             raise ValueError(f"subsequence_length={length!r} must be >= 1")
+        if not isinstance(self.normalize, bool | np.bool_):
+            raise TypeError(f"normalize={self.normalize!r} must be True or False")
 
     def fit(self, X, y=None):
         """Use the strings of ``X`` as kernel centres; ``y`` is ignored."""

@@ -7,6 +7,9 @@ from sklearn.base import BaseEstimator, ClusterMixin
 from sklearn.cluster import KMeans
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from psrcore.utils.random import check_random_state, sklearn_random_state
+from psrcore.utils.validation import check_int
+
 
 class Symbolizer(ClusterMixin, BaseEstimator):
     """Map continuous observations to the index of their nearest k-means centre.
@@ -17,8 +20,9 @@ class Symbolizer(ClusterMixin, BaseEstimator):
         Number of clusters (observation symbols).
     n_init : int, default=10
         k-means restarts.
-    random_state : int, default=0
-        Seed of the k-means initialisation.
+    random_state : None, int or numpy.random.Generator, default=0
+        Seed of the k-means initialisation
+        (:func:`psrcore.utils.random.check_random_state`).
 
     Attributes
     ----------
@@ -39,9 +43,10 @@ class Symbolizer(ClusterMixin, BaseEstimator):
             raise TypeError(f"n_symbols={self.n_symbols!r} must be an integer")
         if not 1 <= self.n_symbols <= len(X):
             raise ValueError(f"n_symbols={self.n_symbols} must be in [1, n_samples={len(X)}]")
-        self._kmeans = KMeans(
-            n_clusters=self.n_symbols, n_init=self.n_init, random_state=self.random_state
-        ).fit(X)
+        check_int("n_init", self.n_init, 1)
+        seed = sklearn_random_state(self.random_state, check_random_state(self.random_state))
+        self._kmeans = KMeans(n_clusters=self.n_symbols, n_init=self.n_init, random_state=seed)
+        self._kmeans.fit(X)
         self.cluster_centers_ = self._kmeans.cluster_centers_
         self.labels_ = self._kmeans.labels_
         return self

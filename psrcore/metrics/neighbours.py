@@ -3,6 +3,7 @@
 import numpy as np
 from sklearn.neighbors import NearestNeighbors
 
+from psrcore.utils.random import check_random_state
 from psrcore.utils.validation import check_int, check_states_and_truth
 
 
@@ -65,7 +66,7 @@ def knn_mse(states, ground_truth, k=5, n_queries=None, random_state=0):
     if n_queries is None or n_queries == n_samples:
         queries = np.arange(n_samples)
     else:
-        rng = np.random.default_rng(random_state)
+        rng = check_random_state(random_state)
         queries = np.sort(rng.choice(n_samples, n_queries, replace=False))
     neighbours = _neighbours_excluding_query(states, queries, k)
     # ||phi(I) - phi(I')||^2 for every (query, neighbour): shape (n_queries, k)

@@ -17,6 +17,7 @@ from typing import NamedTuple
 import numpy as np
 from sklearn.neighbors import NearestNeighbors
 
+from psrcore.utils.random import check_random_state
 from psrcore.utils.validation import check_int, check_real, check_states_and_truth
 
 
@@ -207,7 +208,7 @@ def nieqa(
     if n_landmarks is None or n_landmarks == n_samples:
         landmarks = np.arange(n_samples)
     else:
-        rng = np.random.default_rng(random_state)
+        rng = check_random_state(random_state)
         landmarks = np.sort(rng.choice(n_samples, n_landmarks, replace=False))
     global_measure = float(asim(ground_truth[landmarks], states[landmarks], n_iter=n_iter))
     overall = alpha * local_measure + (1.0 - alpha) * global_measure

@@ -14,6 +14,7 @@ from sklearn.base import BaseEstimator, ClassNamePrefixFeaturesOutMixin, Transfo
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from psrcore.utils.random import check_random_state
 from psrcore.utils.validation import check_int, check_real
 
 
@@ -93,8 +94,9 @@ class AutoEncoder(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimat
         Maximum L-BFGS-B iterations (>= 1).
     tol : float, default=1e-6
         Projected-gradient tolerance of L-BFGS-B (> 0).
-    random_state : int, default=0
-        Seed of the ``numpy.random.Generator`` of the Glorot-uniform initial weights.
+    random_state : None, int or numpy.random.Generator, default=0
+        Seed of the Glorot-uniform initial weights
+        (:func:`psrcore.utils.random.check_random_state`).
 
     Attributes
     ----------
@@ -154,7 +156,7 @@ class AutoEncoder(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimat
         self.scale_ = np.where(std > 1e-12 * np.maximum(1.0, np.abs(self.mean_)), std, 1.0)
         standardised = (X - self.mean_) / self.scale_
         sizes = _layer_sizes(X.shape[1], self.hidden_layer_sizes, self.n_components)
-        rng = np.random.default_rng(self.random_state)
+        rng = check_random_state(self.random_state)
         initial = []
         for n_in, n_out in zip(sizes[:-1], sizes[1:], strict=True):
             bound = np.sqrt(6.0 / (n_in + n_out))

@@ -27,6 +27,7 @@ from sklearn.cluster import KMeans
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from psrcore.utils.random import check_random_state, sklearn_random_state
 from psrcore.utils.validation import check_int, check_real
 
 PRIORS = ("temporal", "proportionality", "repeatability", "causality", "variation")
@@ -164,8 +165,9 @@ class RoboticPriors(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstim
         Maximum L-BFGS-B iterations (>= 1).
     tol : float, default=1e-6
         Projected-gradient tolerance of L-BFGS-B (> 0).
-    random_state : int, default=0
-        Seed of the ``numpy.random.Generator`` (initial W, pairs) and of k-means.
+    random_state : None, int or numpy.random.Generator, default=0
+        Seed of the initial W, the pairs and k-means
+        (:func:`psrcore.utils.random.check_random_state`).
 
     Attributes
     ----------
@@ -265,7 +267,8 @@ class RoboticPriors(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstim
         rows = actions.reshape(n_samples, -1).astype(np.float64)
         if self.n_action_clusters is None:
             return np.unique(rows, axis=0, return_inverse=True)[1].ravel()
-        kmeans = KMeans(self.n_action_clusters, n_init=4, random_state=self.random_state)
+        seed = sklearn_random_state(self.random_state, check_random_state(self.random_state, 2))
+        kmeans = KMeans(self.n_action_clusters, n_init=4, random_state=seed)
         return kmeans.fit_predict(rows)
 
     @staticmethod
@@ -291,7 +294,7 @@ class RoboticPriors(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstim
         begin = np.arange(n_samples - 1)
         if starts is not None:
             begin = begin[~starts[1:].astype(bool)]
-        rng = np.random.default_rng(self.random_state)
+        rng = check_random_state(self.random_state)
         first, second = _same_label_pairs(labels[begin + 1], self.n_pairs, rng)
         differ = np.zeros(len(first), bool)
         if rewards is not None:
@@ -360,7 +363,7 @@ class RoboticPriors(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstim
                 UserWarning,
                 stacklevel=2,
             )
-        rng = np.random.default_rng([self.random_state, 1])
+        rng = check_random_state(self.random_state, 1)
         initial = rng.normal(size=(self.n_components, X.shape[1])) / np.sqrt(X.shape[1])
         result = minimize(
             problem.loss_and_gradient,
