@@ -55,6 +55,26 @@ def test_atomic_path_replaces_on_success(tmp_path):
     assert [p.name for p in target.parent.iterdir()] == ["out.png"]
 
 
+@pytest.mark.parametrize("umask", [0o022, 0o002])
+def test_outputs_get_the_permissions_of_the_umask(tmp_path, umask):
+    import os
+
+    previous = os.umask(umask)
+    try:
+        (tmp_path / "plain.txt").write_text("x")  # what open(path, "w") gives: the truth
+        write_table(pd.DataFrame({"a": [1]}), tmp_path / "t.csv", tmp_path / "t.md")
+        save_npz(tmp_path / "a.npz", {"a": np.arange(3)})
+        with atomic_path(tmp_path / "figure.png") as tmp:
+            tmp.unlink()  # a writer that replaces the file (matplotlib, pandas)
+            tmp.write_bytes(b"png")
+    finally:
+        os.umask(previous)
+    modes = {p.name: p.stat().st_mode & 0o777 for p in tmp_path.iterdir()}
+    assert modes.pop("plain.txt") == 0o666 & ~umask
+    written = ["t.csv", "t.md", "a.npz", "a.json", "figure.png"]
+    assert modes == dict.fromkeys(written, 0o666 & ~umask)
+
+
 def test_npz_round_trip_with_sidecar(tmp_path):
     path = tmp_path / "model.npz"
     arrays = {"B_ao": np.arange(12.0).reshape(3, 4), "labels": np.array([1, 2, 3])}

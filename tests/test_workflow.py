@@ -1,5 +1,7 @@
 """The Snakemake workflow end to end on a tiny config in a temporary directory."""
 
+import os
+
 import pandas as pd
 import pytest
 import yaml
@@ -65,6 +67,10 @@ def test_all_targets_built(tiny_run):
     bench = yaml.safe_load((results / "bench" / "arcube_planner.json").read_text())
     assert bench["max_abs_gain_difference_bits"] < 1e-9
     assert not list(results.rglob("*.tmp*"))
+    umask = os.umask(0o022)
+    os.umask(umask)
+    modes = {path.stat().st_mode & 0o777 for path in results.rglob("*") if path.is_file()}
+    assert modes == {0o666 & ~umask}  # readable by the group and others the umask allows
 
 
 @pytest.mark.parametrize(

@@ -19,7 +19,10 @@ import numpy as np
 def atomic_path(path):
     """Yield a temporary path next to ``path``; rename it to ``path`` on success.
 
-    On an exception the temporary file is removed and ``path`` is untouched.
+    On an exception the temporary file is removed and ``path`` is untouched. The finished
+    file has the permissions a plain ``open(path, "w")`` would give (``0o666`` less the
+    umask), not the owner-only ``0o600`` of ``mkstemp``, so that a group sharing a project
+    folder can read ``results/``.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -31,9 +34,18 @@ def atomic_path(path):
     tmp_path = Path(tmp_name)
     try:
         yield tmp_path
+        # a writer may have replaced the file, so the mode is set on what is there now
+        os.chmod(tmp_path, 0o666 & ~_umask())
         os.replace(tmp_path, path)
     finally:
         tmp_path.unlink(missing_ok=True)
+
+
+def _umask():
+    """The process umask (read by setting it and putting it back)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def _package_versions():
