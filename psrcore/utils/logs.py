@@ -1,10 +1,16 @@
 """Logging set-up for workflow scripts: one log file per job."""
 
 import logging
+import sys
 
 
 def log_to_file(path, level=logging.INFO):
-    """Send psrcore's log records (and warnings) to ``path``, replacing earlier handlers."""
+    """Send psrcore's log records (and warnings) to ``path``, replacing earlier handlers.
+
+    An exception that ends the process from here on is written to ``path`` too, with its
+    traceback (Snakemake points a failed job's user at its log file), and still reaches
+    stderr as usual.
+    """
     logging.basicConfig(
         filename=path,
         filemode="w",
@@ -13,7 +19,14 @@ def log_to_file(path, level=logging.INFO):
         force=True,
     )
     logging.captureWarnings(True)
+    sys.excepthook = _log_uncaught
     return logging.getLogger("psrcore")
+
+
+def _log_uncaught(kind, error, traceback):
+    """``sys.excepthook``: the uncaught exception into the job log, then the default hook."""
+    logging.getLogger("psrcore").critical("uncaught exception", exc_info=(kind, error, traceback))
+    sys.__excepthook__(kind, error, traceback)
 
 
 class _LogStream:
