@@ -16,11 +16,13 @@ report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
+include: "workflow/rules/resources.smk"
 
 
 # every experiment is a plug-in: workflow/rules/<name>.smk registers its declaration
 INFRASTRUCTURE = (
     "common",
+    "resources",
     "selection_common",
     "selection",
     "bench",
@@ -46,3 +48,6 @@ rule all:
         [target for entry in EXPERIMENTS.values() for target in entry["targets"]],
         BENCH_TARGETS,
         review_targets(),
+
+
+check_resource_keys(rule.name for rule in workflow.rules)

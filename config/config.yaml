@@ -88,9 +88,14 @@ resources:
   arcube_trials: {mem_mb: 1000, runtime: 30}
   inhand_simulate: {mem_mb: 3000, runtime: 60}
   inhand_point: {mem_mb: 4000, runtime: 60}
-  bench: {mem_mb: 4000, runtime: 30}
+  bench_arcube: {mem_mb: 4000, runtime: 30}
+  bench_tpsr: {mem_mb: 4000, runtime: 30}
+  bench_inhand: {mem_mb: 4000, runtime: 30}
+  bench_hsepsr: {mem_mb: 4000, runtime: 30}
+  bench_wam: {mem_mb: 4000, runtime: 30}
   wam_simulate: {mem_mb: 2000, runtime: 30}
   wam_point: {mem_mb: 4000, runtime: 60}
+  wam_images: {mem_mb: 4000, runtime: 60}
   srl_point: {mem_mb: 4000, runtime: 60}
 
 # Paper 001 at small scale: 4 x 500 training frames, 1 x 500 held out, 64 x 48 depth images.

@@ -88,9 +88,14 @@ resources:
   arcube_trials: {mem_mb: 4000, runtime: 120}
   inhand_simulate: {mem_mb: 4000, runtime: 240}
   inhand_point: {mem_mb: 8000, runtime: 240}
-  bench: {mem_mb: 8000, runtime: 60}
+  bench_arcube: {mem_mb: 8000, runtime: 60}
+  bench_tpsr: {mem_mb: 8000, runtime: 60}
+  bench_inhand: {mem_mb: 8000, runtime: 60}
+  bench_hsepsr: {mem_mb: 8000, runtime: 60}
+  bench_wam: {mem_mb: 8000, runtime: 60}
   wam_simulate: {mem_mb: 3000, runtime: 60}
   wam_point: {mem_mb: 12000, runtime: 240}
+  wam_images: {mem_mb: 12000, runtime: 240}
   srl_point: {mem_mb: 12000, runtime: 240}
 
 # Paper 001, §V-VI: 30,000 training frames (30 chunks x 1000), 2,000 held out, rank 1000,

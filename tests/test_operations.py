@@ -56,3 +56,30 @@ def test_a_failing_job_leaves_its_traceback_in_its_log(tmp_path):
     assert "uncaught exception" in text and "Traceback (most recent call last)" in text
     assert "KeyError" in text and "summarise" in text
     assert not (workdir / target).exists()
+
+
+FLAKY = """
+config["resources"] = {
+    "default": {"mem_mb": 100, "runtime": 5}, "flaky": {"mem_mb": 300, "runtime": 7}
+}
+include: "REPO/workflow/rules/resources.smk"
+
+rule flaky:
+    output: "done.txt"
+    threads: 1
+    resources: **get_resources("flaky")
+    shell:
+        "echo {resources.mem_mb} {resources.runtime} >> attempts.txt;"
+        " if [ ! -e failed ]; then touch failed; exit 1; fi; touch {output}"
+
+check_resource_keys(rule.name for rule in workflow.rules)
+"""
+
+
+@pytest.mark.workflow
+def test_a_retried_job_asks_for_attempt_times_the_memory_and_time(tmp_path):
+    (tmp_path / "Snakefile").write_text(FLAKY.replace("REPO", str(REPO)))
+    result = run_snakemake(tmp_path, "--cores", "1", "--retries", "2")
+    assert result.returncode == 0, result.stderr[-3000:]
+    # the real get_resources of the workflow: attempt 1, then attempt 2 after the failure
+    assert (tmp_path / "attempts.txt").read_text().split("\n")[:2] == ["300 7", "600 14"]

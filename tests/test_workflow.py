@@ -151,6 +151,19 @@ def _with(path, value):
         (_with(["wam", "data", "test_seed"], 7), "wam test seeds [7, 8) overlap"),
         (_with(["srl", "eval_fraction"], 1.5), "['srl']['eval_fraction']"),
         (_with(["wam", "train_sizes"], [500]), "wam.train_sizes=500"),
+        (_with(["inhand", "world"], {"squeze_force": 3.0}), "'squeze_force' is not one of"),
+        (_with(["inhand", "world"], {"contact": {"pad_frction": 1}}), "'pad_frction' is not"),
+        (_with(["wam", "world"], {"plant": {"timestep": 0.01}}), "'timestep' is not one of"),
+        (
+            _with(
+                ["resources"],
+                {
+                    "default": {"mem_mb": 1, "runtime": 1},
+                    "inhand_pont": {"mem_mb": 1, "runtime": 1},
+                },
+            ),
+            "config key resources.inhand_pont is not a rule name",
+        ),
     ],
 )
 def test_bad_config_stops_before_any_job(tmp_path, config, named):

@@ -25,7 +25,7 @@ rule bench_arcube:
     # all the cores: nothing else runs beside the timed code
     threads: workflow.cores
     resources:
-        **get_resources("bench"),
+        **get_resources("bench_arcube"),
     params:
         n_objects=ARCUBE["bench"]["n_objects"],
         beliefs=ARCUBE["bench"]["beliefs"],
@@ -50,7 +50,7 @@ rule bench_tpsr:
     # all the cores: nothing else runs beside the timed code
     threads: workflow.cores
     resources:
-        **get_resources("bench"),
+        **get_resources("bench_tpsr"),
     shell:
         "python benchmarks/bench_tpsr.py --threads {threads} --output {output} > {log} 2>&1"
 
@@ -67,7 +67,7 @@ rule bench_inhand:
     # one core for the simulation, as the target says; nothing else runs beside it
     threads: workflow.cores
     resources:
-        **get_resources("bench"),
+        **get_resources("bench_inhand"),
     params:
         actions=INHAND["bench"]["actions"],
     shell:
@@ -87,7 +87,7 @@ rule bench_hsepsr:
     # all the cores: nothing else runs beside the timed code
     threads: workflow.cores
     resources:
-        **get_resources("bench"),
+        **get_resources("bench_hsepsr"),
     params:
         frames=WAM["bench"]["hsepsr_frames"],
         small_frames=WAM["bench"]["hsepsr_small_frames"],
@@ -113,7 +113,7 @@ rule bench_wam:
     # one core for the simulation; nothing else runs beside it
     threads: workflow.cores
     resources:
-        **get_resources("bench"),
+        **get_resources("bench_wam"),
     params:
         frames=WAM["bench"]["wam_frames"],
         seed=WAM_DATA["seed"],

@@ -119,17 +119,6 @@ def sweep_labels(space, **fixed):
     return labels
 
 
-def get_resources(rule_name):
-    """Cluster resources (config resources.<rule>, else default); cpus follow threads."""
-    table = config["resources"]
-    chosen = {**table["default"], **table.get(rule_name, {})}
-    return {
-        "mem_mb": chosen["mem_mb"],
-        "runtime": chosen["runtime"],
-        "cpus_per_task": lambda wildcards, threads: threads,
-    }
-
-
 wildcard_constraints:
     seed=r"\d+",
     chunk=r"\d+",

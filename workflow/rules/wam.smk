@@ -202,7 +202,7 @@ rule wam_images:
     # one thread, as wam_validate
     threads: 1
     resources:
-        **get_resources("wam_point"),
+        **get_resources("wam_images"),
     params:
         point=WAM_FIGURE_POINT,
         model=WAM["model"],

@@ -1,0 +1,27 @@
+# Cluster resources per rule (config `resources`, read by workflow/profiles/slurm).
+
+
+def get_resources(rule_name):
+    """Resources of ``rule_name``: config resources.<rule>, else ``default``.
+
+    A retried job (the SLURM profile's ``retries``) asks for ``attempt`` times the memory and
+    run time, so a job killed for either gets more on its next attempt; cpus follow threads.
+    """
+    table = config["resources"]
+    chosen = {**table["default"], **table.get(rule_name, {})}
+    return {
+        "mem_mb": lambda wildcards, attempt: chosen["mem_mb"] * attempt,
+        "runtime": lambda wildcards, attempt: chosen["runtime"] * attempt,
+        "cpus_per_task": lambda wildcards, threads: threads,
+    }
+
+
+def check_resource_keys(rule_names):
+    """Every key of config ``resources`` but ``default`` must be the name of a rule."""
+    rule_names = sorted(rule_names)
+    for key in config["resources"]:
+        if key != "default" and key not in rule_names:
+            raise ValueError(
+                f"config key resources.{key} is not a rule name; the rules are"
+                f" {', '.join(rule_names)}"
+            )
