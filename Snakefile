@@ -16,13 +16,13 @@ report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
-include: "workflow/rules/resources.smk"
+include: "workflow/rules/cluster.smk"
 
 
 # every experiment is a plug-in: workflow/rules/<name>.smk registers its declaration
 INFRASTRUCTURE = (
     "common",
-    "resources",
+    "cluster",
     "selection_common",
     "selection",
     "bench",
@@ -43,6 +43,7 @@ include: "workflow/rules/review.smk"
 
 
 rule all:
+    """Every experiment's tables and figures, the benchmarks and the run index."""
     default_target: True
     input:
         [target for entry in EXPERIMENTS.values() for target in entry["targets"]],

@@ -1,5 +1,7 @@
 # Conda environment for the rules that touch Drake, for clusters that deploy with conda
 # (snakemake --sdm conda). Drake comes from PyPI, as in the .venv built by `make`.
+# PSR_WORKBENCH_ROOT is set by workflow/rules/cluster.smk (the project folder, wherever
+# Snakemake copies this file).
 channels:
   - conda-forge
   - nodefaults
@@ -18,4 +20,4 @@ dependencies:
   - pip
   - pip:
       - drake==1.51.1
-      - -e ..
+      - -e ${PSR_WORKBENCH_ROOT}

@@ -3,6 +3,7 @@
 import ast
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from tiny_workflow import REPO, TINY, make_workdir, run_snakemake
@@ -62,7 +63,7 @@ FLAKY = """
 config["resources"] = {
     "default": {"mem_mb": 100, "runtime": 5}, "flaky": {"mem_mb": 300, "runtime": 7}
 }
-include: "REPO/workflow/rules/resources.smk"
+include: "REPO/workflow/rules/cluster.smk"
 
 rule flaky:
     output: "done.txt"
@@ -70,6 +71,7 @@ rule flaky:
     resources: **get_resources("flaky")
     shell:
         "echo {resources.mem_mb} {resources.runtime} >> attempts.txt;"
+        " echo $PSR_WORKBENCH_ROOT > root.txt;"
         " if [ ! -e failed ]; then touch failed; exit 1; fi; touch {output}"
 
 check_resource_keys(rule.name for rule in workflow.rules)
@@ -83,3 +85,56 @@ def test_a_retried_job_asks_for_attempt_times_the_memory_and_time(tmp_path):
     assert result.returncode == 0, result.stderr[-3000:]
     # the real get_resources of the workflow: attempt 1, then attempt 2 after the failure
     assert (tmp_path / "attempts.txt").read_text().split("\n")[:2] == ["300 7", "600 14"]
+    # what conda's pip expands in the environment files: the workflow's folder
+    assert (tmp_path / "root.txt").read_text().strip() == str(tmp_path)
+
+
+ENVIRONMENTS = [REPO / "workflow/envs/psrcore.yaml", REPO / "envs_drake/environment.yaml"]
+
+
+@pytest.mark.parametrize("environment", ENVIRONMENTS, ids=lambda p: p.parent.name)
+@pytest.mark.parametrize("prefix", [".snakemake/conda", "shared/conda-envs"])
+def test_the_conda_pip_section_installs_the_project_wherever_the_file_is_copied(
+    tmp_path, monkeypatch, environment, prefix
+):
+    """--sdm conda without conda: deploy the file as Snakemake does, resolve it as pip does.
+
+    Snakemake copies the file to <conda prefix>/<hash>.yaml (the default prefix or
+    --conda-prefix); conda writes the pip section to a requirements file beside the copy and
+    runs pip from that folder; pip expands ${VARIABLES} and resolves the editable path.
+    """
+    import shutil
+
+    import yaml
+    from pip._internal.network.session import PipSession
+    from pip._internal.req.constructors import install_req_from_parsed_requirement
+    from pip._internal.req.req_file import parse_requirements
+
+    copy = tmp_path / prefix / "0123abcd.yaml"
+    copy.parent.mkdir(parents=True)
+    shutil.copy(environment, copy)
+    spec = yaml.safe_load(copy.read_text())
+    [pip] = [entry["pip"] for entry in spec["dependencies"] if isinstance(entry, dict)]
+    requirements = copy.parent / "condaenv.requirements.txt"
+    requirements.write_text("\n".join(pip) + "\n")
+    monkeypatch.chdir(copy.parent)
+    monkeypatch.setenv("PSR_WORKBENCH_ROOT", str(REPO))  # as workflow/rules/cluster.smk does
+    parsed = list(parse_requirements(str(requirements), session=PipSession()))
+    [editable] = [install_req_from_parsed_requirement(r) for r in parsed if r.is_editable]
+    project = Path(editable.link.file_path).resolve()
+    assert project == REPO and 'name = "psr-workbench"' in (project / "pyproject.toml").read_text()
+
+
+def test_every_rule_explains_itself_in_one_line():
+    result = subprocess.run(
+        [sys.executable, "-m", "snakemake", "--list-rules"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    rules = [line for line in result.stdout.splitlines() if line and not line.startswith(" ")]
+    assert len(rules) > 30
+    undocumented = [line for line in rules if not line.endswith(")") or "(" not in line]
+    assert undocumented == []  # `name (docstring)`: every rule has one

@@ -183,8 +183,17 @@ def test_cluster_generic_executor_gives_the_local_tables(tiny_run, tmp_path):
     )
     assert result.returncode == 0, result.stderr[-3000:]
     submitted = list(state.glob("*.exit"))
-    assert len(submitted) >= JOBS["arcube"] + JOBS["inhand"] + 3  # points, index, tables
+    assert len(submitted) >= JOBS["arcube"] + JOBS["inhand"]  # every point is a cluster job
     assert all(p.read_text().strip() == "0" for p in submitted)
+    properties = [line for p in state.glob("*.sh") for line in p.read_text().splitlines()]
+    rules = {
+        json.loads(line.split("=", 1)[1])["rule"]
+        for line in properties
+        if line.startswith("# properties =")
+    }
+    assert {"arcube_trials", "inhand_point", "wam_point", "srl_point"} <= rules
+    # tables, figures, selection and the run index are localrules: run by Snakemake itself
+    assert not rules & {"inhand_tables", "select", "review_runs", "srl_figure", "wam_fig3a"}
     local, cluster = _tables(tiny_run), _tables(workdir)
     assert sorted(local) == sorted(cluster)
     for name in local:

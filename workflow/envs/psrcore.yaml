@@ -1,5 +1,6 @@
 # Software environment of the rules that need psrcore only (used with --sdm conda).
-# Same pins as constraints.txt, which the default .venv run uses.
+# Same pins as constraints.txt, which the default .venv run uses. PSR_WORKBENCH_ROOT is set by
+# workflow/rules/cluster.smk (the project folder, wherever Snakemake copies this file).
 channels:
   - conda-forge
   - nodefaults
@@ -17,4 +18,4 @@ dependencies:
   - tqdm=4.70.1
   - pip
   - pip:
-      - -e ../..
+      - -e ${PSR_WORKBENCH_ROOT}

@@ -47,12 +47,22 @@ wildcard_constraints:
     planner="|".join(ARCUBE["planners"]),
 
 
+# cheap jobs run on the submitting host, not as cluster jobs
+localrules:
+    arcube_summary,
+    arcube_fig5,
+    arcube_fig7,
+    arcube_fig8,
+
+
 rule arcube:
+    """Paper 003: ARcube recognition summary, Fig. 5 posterior, Figs. 7 and 8."""
     input:
         EXPERIMENTS["arcube"]["targets"],
 
 
 rule arcube_trials:
+    """One ARcube sweep point: recognition trials of one planner, size and seed."""
     output:
         trials=report(
             f"results/arcube/{ARCUBE_SPACE.wildcard_pattern}/trials.csv",
@@ -81,6 +91,7 @@ rule arcube_trials:
 
 
 rule arcube_summary:
+    """ARcube summary per size and planner with 95% intervals, and all trials."""
     input:
         trials=point_files("arcube", "trials.csv", ARCUBE_SPACE),
     output:
@@ -103,6 +114,7 @@ rule arcube_summary:
 
 
 rule arcube_fig5:
+    """Paper 003 Fig. 5: the object posterior after each action of one run."""
     output:
         table=report(
             "results/tables/arcube_fig5_posterior.csv",
@@ -129,6 +141,7 @@ rule arcube_fig5:
 
 
 rule arcube_fig7:
+    """Paper 003 Fig. 7: entropy traces of every planner at one size."""
     input:
         steps=ARCUBE_FIG7_STEPS,
     output:
@@ -155,6 +168,7 @@ rule arcube_fig7:
 
 
 rule arcube_fig8:
+    """Paper 003 Fig. 8: actions and planning time against the number of objects."""
     input:
         summary="results/tables/arcube_summary.csv",
     output:

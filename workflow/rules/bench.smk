@@ -9,11 +9,13 @@ BENCH_TARGETS = [
 
 
 rule bench:
+    """Every performance benchmark (benchmarks/), JSON in results/bench/."""
     input:
         BENCH_TARGETS,
 
 
 rule bench_arcube:
+    """Benchmark: one greedy MI action selection against the plain loop."""
     output:
         "results/bench/arcube_planner.json",
     log:
@@ -39,6 +41,7 @@ rule bench_arcube:
 
 
 rule bench_tpsr:
+    """Benchmark: TPSR string-kernel features, fit and filter update."""
     output:
         "results/bench/tpsr.json",
     log:
@@ -56,6 +59,7 @@ rule bench_tpsr:
 
 
 rule bench_inhand:
+    """Benchmark: seconds per push of the Drake in-hand world."""
     output:
         "results/bench/inhand.json",
     log:
@@ -76,6 +80,7 @@ rule bench_inhand:
 
 
 rule bench_hsepsr:
+    """Benchmark: HSE-PSR fit, filter steps and peak memory at scale."""
     output:
         "results/bench/hsepsr.json",
     log:
@@ -102,6 +107,7 @@ rule bench_hsepsr:
 
 
 rule bench_wam:
+    """Benchmark: frames per second of the Drake arm and depth camera."""
     output:
         "results/bench/wam.json",
     log:

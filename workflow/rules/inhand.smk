@@ -86,12 +86,21 @@ wildcard_constraints:
     n_windows=r"\d+",
 
 
+# cheap jobs run on the submitting host, not as cluster jobs
+localrules:
+    inhand_tables,
+    inhand_fig3_fig5,
+    inhand_fig4,
+
+
 rule inhand:
+    """Paper 000: in-hand TPSR tables, selection and Figs. 2(c), 3, 4, 5."""
     input:
         EXPERIMENTS["inhand"]["targets"],
 
 
 rule inhand_simulate:
+    """One in-hand data file: Drake pushes of one split's seed."""
     output:
         trace="results/inhand/data/{split}~{index}.npz",
         sidecar="results/inhand/data/{split}~{index}.json",
@@ -118,6 +127,7 @@ rule inhand_simulate:
 
 
 rule inhand_validate:
+    """One in-hand validation candidate: fit on train, score on validation."""
     input:
         train=INHAND_TRAIN,
         validation=split_files("inhand", "validation", INHAND_SPLITS["validation"][1]),
@@ -142,6 +152,7 @@ rule inhand_validate:
 
 
 rule inhand_point:
+    """One in-hand sweep point on test: filtering error and closed-loop goals."""
     input:
         train=INHAND_TRAIN,
         test=split_files("inhand", "test", INHAND_SPLITS["test"][1]),
@@ -183,6 +194,7 @@ rule inhand_point:
 
 
 rule inhand_tables:
+    """In-hand filtering and goal tables with 95% intervals over seeds."""
     input:
         filtering=point_files("inhand", "filtering.csv", INHAND_SPACE),
         goals=point_files("inhand", "goals.csv", INHAND_SPACE),
@@ -217,6 +229,7 @@ rule inhand_tables:
 
 
 rule inhand_fig2c:
+    """Paper 000 Fig. 2(c): RBF and string-kernel feature vectors of training windows."""
     input:
         train=INHAND_TRAIN,
     output:
@@ -244,6 +257,7 @@ rule inhand_fig2c:
 
 
 rule inhand_fig3_fig5:
+    """Paper 000 Figs. 3 and 5: the belief space and its value functions."""
     input:
         spaces=point_files("inhand", "space.npz", INHAND_FIGURE_SPACE),
     output:
@@ -273,6 +287,7 @@ rule inhand_fig3_fig5:
 
 
 rule inhand_fig4:
+    """Paper 000 Fig. 4: labels of the filtered states and the closed-loop goals."""
     input:
         filtering_steps=point_files(
             "inhand", "filtering_steps.csv", INHAND_FIGURE_SPACE

@@ -2,12 +2,21 @@
 # (report tables). The experiments come from EXPERIMENTS and BENCHMARKS (review_common.smk).
 
 
+# cheap jobs run on the submitting host, not as cluster jobs
+localrules:
+    review_build,
+    review_runs,
+    review_sweep_table,
+
+
 rule review:
+    """The run index of every sweep and its per-experiment views."""
     input:
         review_targets(),
 
 
 rule review_build:
+    """Build provenance: git commit, dirty flag and package versions."""
     output:
         "results/tables/build.json",
     log:
@@ -22,6 +31,7 @@ rule review_build:
 
 
 rule review_runs:
+    """The run index: one row per job with its metrics, timing and provenance."""
     input:
         build="results/tables/build.json",
         runs=get_run_files,
@@ -58,6 +68,7 @@ rule review_runs:
 
 
 rule review_sweep_table:
+    """One experiment's rows of the run index, for the report."""
     input:
         runs="results/tables/runs.parquet",
     output:

@@ -2,7 +2,13 @@
 # over the validation scores of every candidate (the experiment's <name>_validate rule).
 
 
+# cheap jobs run on the submitting host, not as cluster jobs
+localrules:
+    select,
+
+
 rule select:
+    """Chosen values per sweep point from the validation scores of the candidates."""
     input:
         get_validation_scores,
     output:

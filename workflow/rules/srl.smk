@@ -27,12 +27,20 @@ SRL_FIGURE_STATES = point_files(
 )
 
 
+# cheap jobs run on the submitting host, not as cluster jobs
+localrules:
+    srl_tables,
+    srl_figure,
+
+
 rule srl:
+    """Paper 002: state-representation scores table and projections figure."""
     input:
         EXPERIMENTS["srl"]["targets"],
 
 
 rule srl_point:
+    """One srl data set and seed: PSR states and baselines, scored."""
     input:
         train=lambda wildcards: {"inhand": INHAND_TRAIN, "wam": WAM_TRAIN}[
             wildcards.data
@@ -64,6 +72,7 @@ rule srl_point:
 
 
 rule srl_tables:
+    """The srl table: every method x metric with 95% intervals over seeds."""
     input:
         scores=point_files("srl", "scores.csv", SRL_SPACE),
     output:
@@ -94,6 +103,7 @@ rule srl_tables:
 
 
 rule srl_figure:
+    """2-D projections of every representation of each data set."""
     input:
         states=SRL_FIGURE_STATES,
     output:

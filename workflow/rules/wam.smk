@@ -104,12 +104,22 @@ wildcard_constraints:
     train_size=r"\d+",
 
 
+# cheap jobs run on the submitting host, not as cluster jobs
+localrules:
+    wam_tables,
+    wam_fig3a,
+    wam_fig4_fig5cd,
+    wam_fig5ab_fig6,
+
+
 rule wam:
+    """Paper 001: arm HSE-PSR tables, selection and Figs. 3A-6."""
     input:
         EXPERIMENTS["wam"]["targets"],
 
 
 rule wam_simulate:
+    """One arm data chunk: Drake motor babbling with depth images."""
     output:
         chunk="results/wam/data/{split}~{index}.npz",
         sidecar="results/wam/data/{split}~{index}.json",
@@ -132,6 +142,7 @@ rule wam_simulate:
 
 
 rule wam_validate:
+    """One arm validation candidate: fit on train, score on validation."""
     input:
         train=WAM_TRAIN,
         validation=split_files("wam", "validation", WAM_SPLITS["validation"][1]),
@@ -158,6 +169,7 @@ rule wam_validate:
 
 
 rule wam_point:
+    """One arm sweep point on test: filtering and prediction errors."""
     input:
         train=WAM_TRAIN,
         test=split_files("wam", "test", WAM_SPLITS["test"][1]),
@@ -186,6 +198,7 @@ rule wam_point:
 
 
 rule wam_images:
+    """Predicted depth images of the figure point for Figs. 4 and 5C-D."""
     input:
         train=WAM_TRAIN,
         test=split_files("wam", "test", WAM_SPLITS["test"][1]),
@@ -215,6 +228,7 @@ rule wam_images:
 
 
 rule wam_tables:
+    """Arm error tables with 95% intervals over start points and seeds."""
     input:
         steps=point_files("wam", "steps.csv", WAM_SPACE),
         metrics=point_files("wam", "metrics.csv", WAM_SPACE),
@@ -243,6 +257,7 @@ rule wam_tables:
 
 
 rule wam_fig3a:
+    """Paper 001 Fig. 3A: motor-encoder error against the cable torque of one joint."""
     input:
         chunks=WAM_TRAIN,
     output:
@@ -264,6 +279,7 @@ rule wam_fig3a:
 
 
 rule wam_fig4_fig5cd:
+    """Paper 001 Figs. 4, 5C and 5D: predicted against true depth images."""
     input:
         images="results/wam/figure_images.npz",
     output:
@@ -289,6 +305,7 @@ rule wam_fig4_fig5cd:
 
 
 rule wam_fig5ab_fig6:
+    """Paper 001 Figs. 5A, 5B and 6: error per step and one-step errors."""
     input:
         steps="results/tables/wam_steps.csv",
         summary="results/tables/wam_summary.csv",
