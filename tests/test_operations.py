@@ -1,6 +1,7 @@
 """Operations: failing jobs log their tracebacks, kill and resume, provenance, config checks."""
 
 import ast
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -138,3 +139,24 @@ def test_every_rule_explains_itself_in_one_line():
     assert len(rules) > 30
     undocumented = [line for line in rules if not line.endswith(")") or "(" not in line]
     assert undocumented == []  # `name (docstring)`: every rule has one
+
+
+@pytest.mark.workflow
+def test_a_benchmark_rule_runs_without_the_venv_on_path(tmp_path):
+    """Snakemake started by path (.venv/bin/snakemake), the venv not activated."""
+    workdir = make_workdir(tmp_path / "bare", TINY)
+    bare = "/usr/bin:/bin"  # no interpreter with psrcore installed
+    assert subprocess.run(["sh", "-c", "python -c 'import psrcore'"], env={"PATH": bare}).returncode
+    target = "results/bench/arcube_planner.json"
+    result = subprocess.run(
+        [sys.executable, "-m", "snakemake", "--cores", "1", target],
+        cwd=workdir,
+        env={"PATH": bare, "HOME": str(tmp_path)},
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert json.loads((workdir / target).read_text())["max_abs_gain_difference_bits"] < 1e-9
+    log = (workdir / "results" / "logs" / "bench_arcube.log").read_text()
+    assert "bench_arcube_planner.py --n-objects 10" in log

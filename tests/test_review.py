@@ -77,6 +77,9 @@ def test_long_loops_log_progress(tiny_run):
     assert "trials: 100%|" in arcube
     inhand = next((logs / "inhand_point").rglob("*.log")).read_text()
     assert "closed-loop steps: " in inhand and "100%|" in inhand
+    for rule, label in (("srl_point", "srl "), ("wam_point", "start points: ")):
+        texts = [path.read_text() for path in (logs / rule).rglob("*.log")]
+        assert texts and all(label in t and "100%|" in t for t in texts), rule
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)

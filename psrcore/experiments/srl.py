@@ -156,8 +156,9 @@ def split_episodes(trajectories, eval_fraction):
 
 
 def learned_representations(
-    fit, evaluate, n_components, random_state, psr_states=None, max_fit_samples=None
-):
+    fit, evaluate, n_components, random_state, psr_states=None, max_fit_samples=None,
+    progress=None,
+):  # fmt: skip
     """States of the ``evaluate`` samples from every method of :data:`METHODS`.
 
     Parameters
@@ -171,6 +172,8 @@ def learned_representations(
     max_fit_samples : int or None
         The baselines are fitted on at most the first this many ``fit`` samples (a prefix,
         so that the robotic priors keep their transitions); the PSR sees all of them.
+    progress : callable or None
+        Called with the method's name after each representation is computed.
 
     Returns
     -------
@@ -190,11 +193,16 @@ def learned_representations(
         "ground_truth": evaluate.ground_truth,
         "supervised": supervised.predict(X_eval).reshape(len(X_eval), -1),
     }
+    report = progress or (lambda method: None)
+    report("supervised")
     if psr_states is not None:
         states["psr"] = _at_most(psr_states[0], psr_states[1], n_components, random_state)
+        report("psr")
     states["pca"] = PCA(n_components, random_state=random_state).fit(X_fit).transform(X_eval)
+    report("pca")
     autoencoder = AutoEncoder(n_components=n_components, random_state=random_state)
     states["autoencoder"] = autoencoder.fit(X_fit).transform(X_eval)
+    report("autoencoder")
     # continuous actions (the arm's commands) are grouped into k-means clusters for the
     # priors' same-action pairs
     clusters = _ACTION_CLUSTERS if fit.actions.ndim > 1 else None
@@ -203,6 +211,7 @@ def learned_representations(
     )
     priors.fit(X_fit, actions=fit.actions, episode_starts=fit.episode_starts)
     states["robotic_priors"] = priors.transform(X_eval)
+    report("robotic_priors")
     return states
 
 
@@ -213,8 +222,11 @@ def _at_most(fit_states, eval_states, n_components, random_state):
     return PCA(n_components, random_state=random_state).fit(fit_states).transform(eval_states)
 
 
-def score_rows(states, ground_truth, k=5, n_neighbors=10, random_state=0):
-    """Tidy rows (method, metric, value) of :data:`METRICS` for every representation."""
+def score_rows(states, ground_truth, k=5, n_neighbors=10, random_state=0, progress=None):
+    """Tidy rows (method, metric, value) of :data:`METRICS` for every representation.
+
+    ``progress(method)`` is called after each representation is scored.
+    """
     rows = []
     for method, learned in states.items():
         quality = nieqa(learned, ground_truth, n_neighbors=n_neighbors, random_state=random_state)
@@ -225,6 +237,8 @@ def score_rows(states, ground_truth, k=5, n_neighbors=10, random_state=0):
             gtc(learned, ground_truth).mean,
         )
         rows.extend((method, metric, float(v)) for metric, v in zip(METRICS, values, strict=True))
+        if progress is not None:
+            progress(method)
     return pd.DataFrame(rows, columns=["method", "metric", "value"])
 
 
@@ -307,24 +321,37 @@ def psr_filter(data, fit, settings, model, seed):
 
 
 def run_point(data, episodes, settings, model, seed, eval_fraction, k, n_neighbors,
-              max_fit_samples):  # fmt: skip
+              max_fit_samples, progress=None):  # fmt: skip
     """One data set and seed: PSR states and every baseline, scored (paper 002).
 
     The episodes are split by :func:`split_episodes`; the PSR (:func:`psr_filter`) and the
     baselines are fitted on the first part and scored on the rest. Returns ``(scores,
     states)``: tidy score rows (``experiment, method, data, seed, metric, value``) and the
-    states of the scored samples by method.
+    states of the scored samples by method. ``progress(done, total)`` is called after the PSR,
+    each representation and each representation's scores (``log_progress``).
     """
+    steps = iter(range(1, 2 * len(METHODS) + 2))  # the PSR, then fit and score each method
+
+    def report(stage):
+        _LOG.info("srl %s: %s done", data, stage)
+        if progress is not None:
+            progress(next(steps), 2 * len(METHODS) + 1)
+
     fit, evaluate = split_episodes(episodes, eval_fraction)
     _LOG.info("%s: %d episodes to fit on, %d to score on", data, len(fit), len(evaluate))
     filter_states, window, n_actions = psr_filter(data, fit, settings, model, seed)
     psr = tuple(aligned_states(filter_states, part, window) for part in (fit, evaluate))
+    report("PSR fit and filter")
     fit_inputs, eval_inputs = (history_inputs(p, window, n_actions) for p in (fit, evaluate))
     states = learned_representations(
         fit_inputs, eval_inputs, settings["n_components"], seed, psr_states=psr,
-        max_fit_samples=max_fit_samples,
+        max_fit_samples=max_fit_samples, progress=report,
     )  # fmt: skip
-    scores = score_rows(states, eval_inputs.ground_truth, k, n_neighbors, seed)
+    report("ground truth")
+    scores = score_rows(
+        states, eval_inputs.ground_truth, k, n_neighbors, seed,
+        progress=lambda method: report(f"scores of {method}"),
+    )  # fmt: skip
     _LOG.info("scores:\n%s", scores)
     scores.insert(0, "experiment", DECLARATION.name)
     scores.insert(2, "data", data)

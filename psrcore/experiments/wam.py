@@ -213,7 +213,7 @@ def filter_both_modes(model, trajectory, n_steps, burn_in=0, predictors=HSEPSR_M
     return {name: np.concatenate([p[name] for p in parts]) for name in predictors}, state
 
 
-def evaluate(method, model, tests, starts, filter_steps, burn_in, predict_steps):
+def evaluate(method, model, tests, starts, filter_steps, burn_in, predict_steps, progress=None):
     """Per start point and step: one-step filtering and long-range MSE (Figs. 5A, 5B, 6).
 
     Every method goes through the model protocol (:mod:`psrcore.base`): from the initial
@@ -231,6 +231,8 @@ def evaluate(method, model, tests, starts, filter_steps, burn_in, predict_steps)
     starts : ndarray of shape (n_starts, 2)
         ``(chunk, offset)`` from :func:`start_points`.
     filter_steps, burn_in, predict_steps : int
+    progress : callable or None
+        ``progress(done, n_starts)`` after each start point (e.g. ``log_progress``).
 
     Returns
     -------
@@ -243,7 +245,7 @@ def evaluate(method, model, tests, starts, filter_steps, burn_in, predict_steps)
     errors = {name: {phase: [] for phase in PHASES} for name in predictors}
     length = window_length(filter_steps, burn_in, predict_steps)
     future = slice(burn_in, burn_in + predict_steps)
-    for chunk, offset in starts:
+    for done, (chunk, offset) in enumerate(starts, start=1):
         window = slice(offset, offset + length)
         piece = Trajectory(tests[chunk].actions[window], tests[chunk].observations[window])
         predictions, state = filter_both_modes(
@@ -258,6 +260,8 @@ def evaluate(method, model, tests, starts, filter_steps, burn_in, predict_steps)
             errors[name]["prediction"].append(
                 _squared_error(long_range, piece.observations[future])
             )
+        if progress is not None:
+            progress(done, len(starts))
     return {name: {p: np.array(e) for p, e in phases.items()} for name, phases in errors.items()}
 
 
@@ -383,12 +387,13 @@ def _pieces(tests, starts, length):
     ]
 
 
-def run_validation(train_chunks, validation, point, model, evaluation):
+def run_validation(train_chunks, validation, point, model, evaluation, progress=None):
     """Validation score of one HSE-PSR candidate: mean one-step filtering MSE (mm^2).
 
     Fitted on the first ``train_size`` training frames, filtered from the stationary state
     over ``filter_steps`` steps of each seeded start point of the validation chunks,
     predicting in expected mode (eq. 21). Returns one tidy row (``filtering_mse_mm2``).
+    ``progress(done, n_starts)`` is called after each start point.
     """
     train = training_prefix(train_chunks, point["train_size"])
     fitted = fit_method(
@@ -397,10 +402,12 @@ def run_validation(train_chunks, validation, point, model, evaluation):
     steps = evaluation["filter_steps"]
     starts = start_points([len(t) for t in validation], evaluation["n_starts"], steps,
                           evaluation["seed"])  # fmt: skip
-    errors = [
-        _squared_error(fitted.filter_predict(piece, mode="expected")[0], piece.observations)
-        for piece in _pieces(validation, starts, steps)
-    ]
+    errors = []
+    for done, piece in enumerate(_pieces(validation, starts, steps), start=1):
+        predictions = fitted.filter_predict(piece, mode="expected")[0]
+        errors.append(_squared_error(predictions, piece.observations))
+        if progress is not None:
+            progress(done, len(starts))
     table = pd.DataFrame({"metric": ["filtering_mse_mm2"], "value": [np.mean(errors)]})
     return prepend_columns(table, {"experiment": EXPERIMENT, **point})
 
@@ -423,11 +430,12 @@ def _test_starts(tests, evaluation):
     return steps, starts
 
 
-def run_point(train_chunks, tests, point, model, evaluation, chosen):
+def run_point(train_chunks, tests, point, model, evaluation, chosen, progress=None):
     """One test sweep point: fit with the chosen values, then :func:`evaluate`.
 
     Returns ``(steps, metrics)``: the tidy per-step errors (:func:`error_table`) and the
     per-start summaries (:func:`per_start_metrics`), with the tuned values used as columns.
+    ``progress`` goes to :func:`evaluate`.
     """
     fitted, params = _fit_point(train_chunks, point, model, chosen)
     steps, starts = _test_starts(tests, evaluation)
@@ -436,7 +444,7 @@ def run_point(train_chunks, tests, point, model, evaluation, chosen):
         for t in DECLARATION.tunables
         if not t.methods or point["method"] in t.methods
     }
-    errors = evaluate(point["method"], fitted, tests, starts, **steps)
+    errors = evaluate(point["method"], fitted, tests, starts, **steps, progress=progress)
     table = error_table(errors, starts, {**point, **used})
     return table, per_start_metrics(table)
 

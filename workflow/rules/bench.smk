@@ -29,15 +29,16 @@ rule bench_arcube:
     resources:
         **get_resources("bench_arcube"),
     params:
-        n_objects=ARCUBE["bench"]["n_objects"],
-        beliefs=ARCUBE["bench"]["beliefs"],
-        reference_beliefs=ARCUBE["bench"]["reference_beliefs"],
-        detection_noise=ARCUBE["detection_noise"],
-    shell:
-        "python benchmarks/bench_arcube_planner.py --n-objects {params.n_objects}"
-        " --beliefs {params.beliefs} --reference-beliefs {params.reference_beliefs}"
-        " --detection-noise {params.detection_noise} --threads {threads}"
-        " --output {output} > {log} 2>&1"
+        benchmark=f"{workflow.basedir}/benchmarks/bench_arcube_planner.py",
+        options={
+            "--n-objects": ARCUBE["bench"]["n_objects"],
+            "--beliefs": ARCUBE["bench"]["beliefs"],
+            "--reference-beliefs": ARCUBE["bench"]["reference_beliefs"],
+            "--detection-noise": ARCUBE["detection_noise"],
+            "--threads": workflow.cores,
+        },
+    script:
+        "../scripts/bench.py"
 
 
 rule bench_tpsr:
@@ -54,8 +55,13 @@ rule bench_tpsr:
     threads: workflow.cores
     resources:
         **get_resources("bench_tpsr"),
-    shell:
-        "python benchmarks/bench_tpsr.py --threads {threads} --output {output} > {log} 2>&1"
+    params:
+        benchmark=f"{workflow.basedir}/benchmarks/bench_tpsr.py",
+        options={
+            "--threads": workflow.cores,
+        },
+    script:
+        "../scripts/bench.py"
 
 
 rule bench_inhand:
@@ -73,10 +79,12 @@ rule bench_inhand:
     resources:
         **get_resources("bench_inhand"),
     params:
-        actions=INHAND["bench"]["actions"],
-    shell:
-        "python benchmarks/bench_inhand.py --n-actions {params.actions}"
-        " --output {output} > {log} 2>&1"
+        benchmark=f"{workflow.basedir}/benchmarks/bench_inhand.py",
+        options={
+            "--n-actions": INHAND["bench"]["actions"],
+        },
+    script:
+        "../scripts/bench.py"
 
 
 rule bench_hsepsr:
@@ -94,16 +102,18 @@ rule bench_hsepsr:
     resources:
         **get_resources("bench_hsepsr"),
     params:
-        frames=WAM["bench"]["hsepsr_frames"],
-        small_frames=WAM["bench"]["hsepsr_small_frames"],
-        dense_frames=WAM["bench"]["hsepsr_dense_frames"],
-        rank=WAM["bench"]["hsepsr_rank"],
-        steps=WAM["bench"]["hsepsr_steps"],
-    shell:
-        "python benchmarks/bench_hsepsr.py --frames {params.frames}"
-        " --small-frames {params.small_frames} --dense-frames {params.dense_frames}"
-        " --rank {params.rank} --steps {params.steps} --dense-steps {params.steps}"
-        " --threads {threads} --output {output} > {log} 2>&1"
+        benchmark=f"{workflow.basedir}/benchmarks/bench_hsepsr.py",
+        options={
+            "--frames": WAM["bench"]["hsepsr_frames"],
+            "--small-frames": WAM["bench"]["hsepsr_small_frames"],
+            "--dense-frames": WAM["bench"]["hsepsr_dense_frames"],
+            "--rank": WAM["bench"]["hsepsr_rank"],
+            "--steps": WAM["bench"]["hsepsr_steps"],
+            "--dense-steps": WAM["bench"]["hsepsr_steps"],
+            "--threads": workflow.cores,
+        },
+    script:
+        "../scripts/bench.py"
 
 
 rule bench_wam:
@@ -121,8 +131,10 @@ rule bench_wam:
     resources:
         **get_resources("bench_wam"),
     params:
-        frames=WAM["bench"]["wam_frames"],
-        seed=WAM_DATA["seed"],
-    shell:
-        "python benchmarks/bench_wam.py --n-frames {params.frames} --seed {params.seed}"
-        " --output {output} > {log} 2>&1"
+        benchmark=f"{workflow.basedir}/benchmarks/bench_wam.py",
+        options={
+            "--n-frames": WAM["bench"]["wam_frames"],
+            "--seed": WAM_DATA["seed"],
+        },
+    script:
+        "../scripts/bench.py"

@@ -2,7 +2,13 @@
 
 from psrcore.experiments.wam import DECLARATION, load_chunk, run_point
 from psrcore.selection import point_values, read_chosen
-from psrcore.utils import limit_blas_threads, log_to_file, save_run_params, write_table
+from psrcore.utils import (
+    limit_blas_threads,
+    log_progress,
+    log_to_file,
+    save_run_params,
+    write_table,
+)
 
 log = log_to_file(snakemake.log[0])
 point = point_values(snakemake.params.point)
@@ -12,7 +18,13 @@ with limit_blas_threads(snakemake.threads):
     train = [load_chunk(path)[0] for path in snakemake.input.train]
     tests = [load_chunk(path)[0] for path in snakemake.input.test]
     steps, metrics = run_point(
-        train, tests, point, snakemake.params.model, snakemake.params.evaluation, chosen
+        train,
+        tests,
+        point,
+        snakemake.params.model,
+        snakemake.params.evaluation,
+        chosen,
+        log_progress("start points"),
     )
 write_table(steps, snakemake.output.steps)
 write_table(metrics, snakemake.output.metrics)

@@ -2,7 +2,13 @@
 
 from psrcore.experiments.wam import load_chunk, run_validation
 from psrcore.selection import point_values
-from psrcore.utils import limit_blas_threads, log_to_file, save_run_params, write_table
+from psrcore.utils import (
+    limit_blas_threads,
+    log_progress,
+    log_to_file,
+    save_run_params,
+    write_table,
+)
 
 log = log_to_file(snakemake.log[0])
 point = point_values(snakemake.params.point)
@@ -11,7 +17,12 @@ with limit_blas_threads(snakemake.threads):
     train = [load_chunk(path)[0] for path in snakemake.input.train]
     validation = [load_chunk(path)[0] for path in snakemake.input.validation]
     scores = run_validation(
-        train, validation, point, snakemake.params.model, snakemake.params.evaluation
+        train,
+        validation,
+        point,
+        snakemake.params.model,
+        snakemake.params.evaluation,
+        log_progress("start points"),
     )
 log.info("validation scores:\n%s", scores.to_string())
 write_table(scores, snakemake.output.scores)
