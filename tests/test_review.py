@@ -54,12 +54,19 @@ def test_run_index_has_one_row_per_job_and_every_metric(tiny_run):
     ]
     assert (arcube.query("method == 'greedy_mi'")["recognition_rate"] == 1.0).all()
     assert set(index.query("experiment == 'inhand'")["method"]) == {"rbf", "string"}
-    assert (index["git_commit"] == "unknown").all()  # the temporary directory is no git repo
+    # each job's provenance: the tree its psrcore was imported from (this checkout), not the
+    # temporary workflow copy; nothing changed between the jobs and the index
+    from psrcore.utils import build_info
+
+    assert (index["git_commit"] == build_info(REPO)["git_commit"]).all()
+    assert not index["code_changed"].any() and index["source_hash"].str.len().eq(16).all()
     assert (index["version_numpy"] == __import__("numpy").__version__).all()
     for run in index.query("experiment != 'bench'").itertuples():
         params = json.loads((tiny_run / run.run_dir / "params.json").read_text())
         # every point rule declares one thread
         assert params["threads"] == run.threads == 1 and "point" in params["params"]
+        sources = params["provenance"]["sources"]
+        assert f"psrcore/experiments/{run.experiment}.py" in sources, run.run_dir
     inhand = json.loads(
         (
             tiny_run / index.query("experiment == 'inhand'")["run_dir"].iloc[0] / "params.json"

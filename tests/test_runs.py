@@ -2,6 +2,7 @@
 
 import json
 import logging
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -80,11 +81,77 @@ def test_run_index_one_wide_row_per_job(tmp_path):
         "max_rss_mb",
     ]
     assert index["n"].tolist() == [3, 5] and index["wall_s"].tolist() == [1.5, 1.5]
-    assert (index["threads"] == 1).all() and (index["git_commit"] == "unknown").all()
+    assert (index["threads"] == 1).all() and not index["code_changed"].any()
     assert missing_metrics(index, {"x": ["success_rate"]}) == []
     assert missing_metrics(index, {"x": ["other"]}) == [("x", 0, "other"), ("x", 1, "other")]
     saved = json.loads((tmp_path / "n~3" / "method~a" / "params.json").read_text())
-    assert saved == {"params": {"point": {"n": 3}}, "threads": 1}
+    assert saved["params"] == {"point": {"n": 3}} and saved["threads"] == 1
+    # this process imported psrcore.utils.runs, so the job's sources name it
+    assert "psrcore/utils/runs.py" in saved["provenance"]["sources"]
+    assert index["git_commit"].tolist() == [saved["provenance"]["git_commit"]] * 2
+
+
+def _git(root, *args):
+    import subprocess
+
+    command = ["git", "-C", str(root), "-c", "user.name=t", "-c", "user.email=t@t", *args]
+    return subprocess.run(command, capture_output=True, text=True, check=True).stdout.strip()
+
+
+@pytest.fixture
+def toy_tree(tmp_path, monkeypatch):
+    """A git repository holding a package ``toy`` whose module ``toy.model`` is imported."""
+    import sys
+
+    root = tmp_path / "tree"
+    (root / "toy").mkdir(parents=True)
+    (root / "toy" / "__init__.py").write_text("")
+    (root / "toy" / "model.py").write_text("RANK = 5\n")
+    (root / "toy" / "unused.py").write_text("")
+    _git(root, "init", "-q")
+    _git(root, "add", ".")
+    _git(root, "commit", "-qm", "toy")
+    monkeypatch.syspath_prepend(str(root))
+    for name in ("toy", "toy.model"):
+        monkeypatch.delitem(sys.modules, name, raising=False)
+    __import__("toy.model")
+    return root
+
+
+def test_job_provenance_names_the_commit_and_the_imported_sources(toy_tree):
+    import hashlib
+
+    from psrcore.utils.runs import changed_sources, job_provenance
+
+    provenance = job_provenance(toy_tree, packages=("toy",))
+    assert provenance["git_commit"] == _git(toy_tree, "rev-parse", "HEAD")
+    assert provenance["git_dirty"] is False
+    model = hashlib.sha256(b"RANK = 5\n").hexdigest()[:16]
+    empty = hashlib.sha256(b"").hexdigest()[:16]
+    # imported modules only: toy/unused.py was never imported
+    assert provenance["sources"] == {"toy/__init__.py": empty, "toy/model.py": model}
+    assert changed_sources(provenance, toy_tree) == []
+    (toy_tree / "toy" / "model.py").write_text("RANK = 6\n")
+    assert job_provenance(toy_tree, packages=("toy",))["git_dirty"] is True
+    assert changed_sources(provenance, toy_tree) == ["toy/model.py"]
+
+
+def test_run_index_flags_rows_whose_code_changed(tmp_path, toy_tree):
+    from psrcore.utils.runs import job_provenance
+
+    runs = [_point(tmp_path, "a", 3), _point(tmp_path, "b", 5)]
+    old = job_provenance(toy_tree, packages=("toy",))
+    (toy_tree / "toy" / "model.py").write_text("RANK = 6\n")  # after job a, before job b
+    new = job_provenance(toy_tree, packages=("toy",))
+    for run, provenance in zip(runs, (old, new), strict=True):
+        saved = json.loads(Path(run["params"]).read_text())
+        Path(run["params"]).write_text(json.dumps({**saved, "provenance": provenance}))
+    build = {"python": "3", "versions": {}}
+    index = run_index(runs, build, root=toy_tree)
+    assert index["code_changed"].tolist() == [True, False]
+    assert index["changed_sources"].tolist() == ["toy/model.py", ""]
+    assert index["source_hash"].iloc[0] != index["source_hash"].iloc[1]
+    assert index["git_dirty"].tolist() == ["False", "True"]
 
 
 def test_build_info_outside_git_is_unknown(tmp_path):

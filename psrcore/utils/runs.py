@@ -1,16 +1,20 @@
-"""The run index of a sweep: resolved parameters per run, build provenance, one row per job.
+"""The run index of a sweep: resolved parameters per run, provenance, one row per job.
 
 Every sweep point is one Snakemake job that writes tidy tables (``experiment, method,
 <params...>, seed, [keys...], metric, value``; ARCHITECTURE.md) into its run directory
-``results/<experiment>/<point>/``, a ``params.json`` with the parameters it ran with
-(:func:`save_run_params`) and a Snakemake ``benchmark:`` TSV. :func:`run_index` joins them into
-one wide row per job: sweep parameters, one column per metric, wall time, peak memory,
-threads, git commit and package versions (:func:`build_info`).
+``results/<experiment>/<point>/``, a ``params.json`` with the parameters it ran with and the
+provenance of its code (:func:`save_run_params`, :func:`job_provenance`) and a Snakemake
+``benchmark:`` TSV. :func:`run_index` joins them into one wide row per job: sweep parameters,
+one column per metric, wall time, peak memory, threads, the job's git commit and dirty flag, a
+hash of the psrcore and envs_drake sources it imported, whether those sources have changed
+since (``code_changed``), and package versions (:func:`build_info`).
 """
 
+import hashlib
 import json
 import platform
 import subprocess
+import sys
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
@@ -55,7 +59,66 @@ def save_run_params(path, params, threads=None):
         Threads the job ran with.
     """
     resolved = json.loads(json.dumps(dict(params.items()), default=plain, sort_keys=True))
-    save_json(path, {"params": resolved, "threads": threads})
+    save_json(path, {"params": resolved, "threads": threads, "provenance": job_provenance()})
+
+
+# the folder that holds the psrcore and envs_drake packages (the project, for an editable install)
+SOURCE_ROOT = Path(__file__).resolve().parents[2]
+SOURCE_PACKAGES = ("psrcore", "envs_drake")
+
+
+def _file_hash(path):
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+
+
+def source_hash(sources):
+    """One hash of ``{relative path: file hash}`` (order-independent), 16 hex digits."""
+    text = json.dumps(sorted(sources.items()))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def imported_sources(root=SOURCE_ROOT, packages=SOURCE_PACKAGES):
+    """``{path relative to root: sha256 prefix}`` of every imported module of ``packages``."""
+    sources = {}
+    for name, module in list(sys.modules.items()):
+        origin = getattr(module, "__file__", None)
+        if name.split(".")[0] in packages and origin and Path(origin).suffix == ".py":
+            path = Path(origin).resolve()
+            if path.is_relative_to(root):
+                sources[path.relative_to(root).as_posix()] = _file_hash(path)
+    return dict(sorted(sources.items()))
+
+
+def job_provenance(root=SOURCE_ROOT, packages=SOURCE_PACKAGES):
+    """What a job's results were computed with, recorded when it writes them.
+
+    Returns
+    -------
+    dict
+        ``git_commit`` and ``git_dirty`` of the tree that holds the imported psrcore
+        (``"unknown"`` outside git), ``sources`` (:func:`imported_sources`: every psrcore and
+        envs_drake module the job imported, by path, with its file hash) and ``source_hash``
+        (:func:`source_hash` of them).
+    """
+    commit = _git(root, "rev-parse", "HEAD")
+    status = _git(root, "status", "--porcelain", "--untracked-files=no") if commit else None
+    sources = imported_sources(root, packages)
+    return {
+        "git_commit": commit or "unknown",
+        "git_dirty": bool(status) if status is not None else "unknown",
+        "sources": sources,
+        "source_hash": source_hash(sources),
+    }
+
+
+def changed_sources(provenance, root=SOURCE_ROOT):
+    """The recorded source files whose content differs now (or that are gone), sorted."""
+    changed = []
+    for relative, recorded in provenance["sources"].items():
+        path = Path(root) / relative
+        if not path.is_file() or _file_hash(path) != recorded:
+            changed.append(relative)
+    return changed
 
 
 def _git(root, *args):
@@ -142,7 +205,7 @@ def _json_path(data, dotted):
     return float(data)
 
 
-def run_index(runs, build):
+def run_index(runs, build, root=SOURCE_ROOT):
     """One row per job: experiment, method, sweep parameters, metrics, timing, provenance.
 
     Parameters
@@ -155,7 +218,11 @@ def run_index(runs, build):
         Benchmarks: ``experiment``, ``rule``, ``method``, ``json`` (path), ``metrics``
         (column -> dotted key in the JSON), ``benchmark``, ``threads``.
     build : dict
-        :func:`build_info` of this build.
+        :func:`build_info` of this build (python and package versions of every row).
+    root : path, default the folder holding psrcore
+        The current tree: a row's ``code_changed`` is True when a source file its job
+        imported (its ``provenance``: ``params.json`` of a point, the JSON of a benchmark)
+        differs there now; ``changed_sources`` names them.
 
     Returns
     -------
@@ -169,16 +236,16 @@ def run_index(runs, build):
             row.update(point)
             tables = {name: pd.read_csv(path) for name, path in run["tables"].items()}
             row.update(point_metrics(tables, run["metrics"]))
-            row["threads"] = load_json(run["params"])["threads"]
+            recorded = load_json(run["params"])
+            row["threads"] = recorded["threads"]
             row["run_dir"] = run["run_dir"]
         else:
-            data = load_json(run["json"])
-            row.update({col: _json_path(data, key) for col, key in run["metrics"].items()})
+            recorded = load_json(run["json"])
+            row.update({col: _json_path(recorded, key) for col, key in run["metrics"].items()})
             row["threads"] = run["threads"]
             row["run_dir"] = str(Path(run["json"]).parent)
         row.update(read_benchmark(run["benchmark"]))
-        row["git_commit"] = build["git_commit"]
-        row["git_dirty"] = str(build["git_dirty"])
+        row.update(_provenance_columns(recorded["provenance"], root))
         row["python"] = build["python"]
         row.update({f"version_{name}": v for name, v in build["versions"].items()})
         rows.append(row)
@@ -193,6 +260,17 @@ def run_index(runs, build):
     metrics = _ordered(m for run in runs for m in run["metrics"])
     front = ["experiment", "method", *parameters, *metrics, *TIMING_COLUMNS, "threads"]
     return table[front + [c for c in table.columns if c not in front]]
+
+
+def _provenance_columns(provenance, root):
+    changed = changed_sources(provenance, root)
+    return {
+        "git_commit": provenance["git_commit"],
+        "git_dirty": str(provenance["git_dirty"]),
+        "source_hash": provenance["source_hash"],
+        "code_changed": bool(changed),
+        "changed_sources": " ".join(changed),
+    }
 
 
 def _ordered(names):
