@@ -1,5 +1,6 @@
-# psr-workbench: `make run` builds everything on the default config, `make test` runs the tests.
-# Both bootstrap .venv with the pinned versions in constraints.txt on first use.
+# psr-workbench: `make run` builds everything on the default config, `make test` runs the tests,
+# `make help` lists the targets. They bootstrap .venv with the pinned versions in
+# constraints.txt on first use.
 
 PYTHON ?= $(shell command -v python3)
 VENV := .venv
@@ -13,9 +14,17 @@ REPORT ?= results/report.html
 # token authentication stays on: open the URL with ?token=... that jupyter prints
 LAB_FLAGS := --no-browser --ServerApp.root_dir=workflow/notebooks $(if $(filter 0,$(shell id -u)),--allow-root)
 
-.PHONY: install run test report lab bench lint clean
+# the tests that need neither Drake, nor a workflow run, nor a server (tests/conftest.py)
+FAST := not drake and not workflow and not notebooks and not cluster and not lab
 
-install: $(STAMP)
+.PHONY: help install run test test-fast report lab bench lint clean
+.DEFAULT_GOAL := help
+
+help: ## list the targets
+	@awk 'BEGIN {FS = ":.*## "} /^[a-z-]+:.*## / {printf "  make %-10s %s\n", $$1, $$2}' \
+		$(firstword $(MAKEFILE_LIST))
+
+install: $(STAMP) ## create .venv with the pinned versions (constraints.txt)
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -23,27 +32,30 @@ $(STAMP): pyproject.toml constraints.txt
 	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[sim,lab,dev]"
 	touch $(STAMP)
 
-run: install
+run: install ## every experiment, table, figure and benchmark (workflow/profiles/default)
 	$(SNAKEMAKE)
 
-test: install
-	$(BIN)/python -m pytest
+test: install ## the whole test suite (PYTEST_ARGS=... adds options)
+	$(BIN)/python -m pytest $(PYTEST_ARGS)
 
-report: install
+test-fast: install ## the tests without Drake, workflow runs or servers (under a minute)
+	$(BIN)/python -m pytest -m "$(FAST)" $(PYTEST_ARGS)
+
+report: install ## everything, then the Snakemake report (REPORT=results/report.html)
 	$(SNAKEMAKE)
 	$(SNAKEMAKE) --report $(REPORT)
 
-lab: install
+lab: install ## JupyterLab on workflow/notebooks/ (token authentication)
 	$(BIN)/jupyter lab $(LAB_FLAGS)
 
-bench: install
+bench: install ## the performance benchmarks (results/bench/)
 	$(SNAKEMAKE) bench
 
-lint: install
+lint: install ## ruff, snakefmt --check, snakemake --lint
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 	$(BIN)/snakefmt --check .
 	$(BIN)/snakemake --lint
 
-clean:
-	rm -rf results/arcube results/tables results/figures results/bench results/logs results/benchmarks
+clean: ## remove every output: all of results/ but results/README.md
+	find results -mindepth 1 -maxdepth 1 ! -name README.md -exec rm -rf {} +

@@ -11,3 +11,11 @@ def tiny_run(tmp_path_factory):
     result = run_snakemake(workdir, "--cores", "2")
     assert result.returncode == 0, result.stderr[-3000:]
     return workdir
+
+
+def pytest_collection_modifyitems(config, items):
+    """Keep `make test-fast` honest: a test on the tiny run carries its heavy markers."""
+    for item in items:
+        markers = {marker.name for marker in item.iter_markers()}
+        if "tiny_run" in item.fixturenames and not {"workflow", "drake"} <= markers:
+            raise pytest.UsageError(f"{item.nodeid} uses tiny_run: mark it workflow and drake")

@@ -1,13 +1,16 @@
-"""Style gates of the developers' guide: ruff, snakefmt and snakemake --lint stay clean."""
+"""Style gates of the developers' guide: ruff, snakefmt and snakemake --lint stay clean;
+notebooks are stored without outputs."""
 
 import subprocess
 import sys
 from pathlib import Path
 
+import nbformat
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
+NOTEBOOKS = sorted((REPO / "workflow" / "notebooks").glob("*.ipynb"))
 
 
 @pytest.mark.parametrize(
@@ -29,3 +32,11 @@ def test_clean(command):
         timeout=300,
     )
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_notebook_is_stored_without_outputs(path):
+    notebook = nbformat.read(path, as_version=4)
+    for cell in notebook.cells:
+        if cell.cell_type == "code":
+            assert cell.outputs == [] and cell.execution_count is None, path.name

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import yaml
 from tiny_workflow import REPO, TINY, make_workdir, run_snakemake
 
 SCRIPTS = sorted((REPO / "workflow" / "scripts").glob("*.py"))
@@ -126,19 +127,18 @@ def test_the_conda_pip_section_installs_the_project_wherever_the_file_is_copied(
     assert project == REPO and 'name = "psr-workbench"' in (project / "pyproject.toml").read_text()
 
 
-def test_every_rule_explains_itself_in_one_line():
-    result = subprocess.run(
-        [sys.executable, "-m", "snakemake", "--list-rules"],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert result.returncode == 0, result.stderr[-3000:]
-    rules = [line for line in result.stdout.splitlines() if line and not line.startswith(" ")]
-    assert len(rules) > 30
-    undocumented = [line for line in rules if not line.endswith(")") or "(" not in line]
-    assert undocumented == []  # `name (docstring)`: every rule has one
+RULE_FILES = [REPO / "Snakefile", *sorted((REPO / "workflow" / "rules").glob("*.smk"))]
+
+
+@pytest.mark.parametrize("path", RULE_FILES, ids=lambda p: p.name)
+def test_every_rule_explains_itself_in_one_line(path):
+    """`snakemake --list-rules` shows a rule's docstring: every rule opens with one line."""
+    lines = path.read_text().splitlines()
+    for number, line in enumerate(lines):
+        if line.startswith("rule "):
+            docstring = lines[number + 1].strip()
+            assert docstring.startswith('"""') and docstring.endswith('"""'), line
+            assert len(docstring) > 10, line
 
 
 @pytest.mark.workflow
@@ -160,3 +160,20 @@ def test_a_benchmark_rule_runs_without_the_venv_on_path(tmp_path):
     assert json.loads((workdir / target).read_text())["max_abs_gain_difference_bits"] < 1e-9
     log = (workdir / "results" / "logs" / "bench_arcube.log").read_text()
     assert "bench_arcube_planner.py --n-objects 10" in log
+
+
+@pytest.mark.workflow
+def test_profiles_take_resources_from_config(tmp_path):
+    slurm = yaml.safe_load((REPO / "workflow" / "profiles" / "slurm" / "config.yaml").read_text())
+    assert slurm["executor"] == "slurm"
+    workdir = make_workdir(tmp_path / "dry", TINY)
+    result = run_snakemake(
+        workdir,
+        "--workflow-profile",
+        str(REPO / "workflow" / "profiles" / "default"),
+        "--dry-run",
+        "--printshellcmds",
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "cpus_per_task=1" in result.stdout and "mem_mb=2000" in result.stdout
+    assert Path(workdir / "results").exists() is False

@@ -11,7 +11,6 @@ from pathlib import Path
 import nbformat
 import pandas as pd
 import pytest
-from nbconvert.preprocessors import ExecutePreprocessor
 from tiny_workflow import REPO, run_snakemake
 
 pytestmark = [pytest.mark.workflow, pytest.mark.drake, pytest.mark.notebooks]
@@ -147,6 +146,8 @@ def test_toy_experiment_is_in_the_run_index_and_the_report(plugged):
 
 
 def test_toy_experiment_is_in_the_sweep_notebook(plugged, monkeypatch):
+    from nbconvert.preprocessors import ExecutePreprocessor  # seconds to import: not at collection
+
     monkeypatch.setenv("PSR_RESULTS", str(plugged / "results"))
     folder = plugged / "workflow" / "notebooks"
     notebook = nbformat.read(folder / "sweep_explorer.ipynb", as_version=4)

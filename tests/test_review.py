@@ -4,7 +4,6 @@ import json
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import nbformat
 import pandas as pd
@@ -87,14 +86,6 @@ def test_long_loops_log_progress(tiny_run):
     for rule, label in (("srl_point", "srl "), ("wam_point", "start points: ")):
         texts = [path.read_text() for path in (logs / rule).rglob("*.log")]
         assert texts and all(label in t and "100%|" in t for t in texts), rule
-
-
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
-def test_notebook_is_stored_without_outputs(path):
-    notebook = nbformat.read(path, as_version=4)
-    for cell in notebook.cells:
-        if cell.cell_type == "code":
-            assert cell.outputs == [] and cell.execution_count is None, path.name
 
 
 def test_every_experiment_has_a_review_notebook(tiny_run):
@@ -208,21 +199,3 @@ def test_cluster_generic_executor_gives_the_local_tables(tiny_run, tmp_path):
     assert sorted(local) == sorted(cluster)
     for name in local:
         pd.testing.assert_frame_equal(local[name], cluster[name], obj=name)
-
-
-def test_profiles_take_resources_from_config(tmp_path):
-    import yaml
-
-    slurm = yaml.safe_load((REPO / "workflow" / "profiles" / "slurm" / "config.yaml").read_text())
-    assert slurm["executor"] == "slurm"
-    workdir = make_workdir(tmp_path / "dry", TINY)
-    result = run_snakemake(
-        workdir,
-        "--workflow-profile",
-        str(REPO / "workflow" / "profiles" / "default"),
-        "--dry-run",
-        "--printshellcmds",
-    )
-    assert result.returncode == 0, result.stderr[-3000:]
-    assert "cpus_per_task=1" in result.stdout and "mem_mb=2000" in result.stdout
-    assert Path(workdir / "results").exists() is False
