@@ -8,7 +8,9 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 CORES ?= 2
 export PATH := $(abspath $(BIN)):$(PATH)
-SNAKEMAKE := $(BIN)/snakemake --cores $(CORES)
+# the local profile: rerun-incomplete resumes a killed run (plain `snakemake` finds it through
+# the profiles/ link, next to the Snakefile)
+SNAKEMAKE := $(BIN)/snakemake --workflow-profile workflow/profiles/default --cores $(CORES)
 # make report REPORT=results/report.zip for a large sweep (figures as files beside the page)
 REPORT ?= results/report.html
 # token authentication stays on: open the URL with ?token=... that jupyter prints

@@ -15,12 +15,14 @@ validate(config, "workflow/schemas/config.schema.yaml")
 report: "workflow/report/workflow.rst"
 
 
+include: "workflow/rules/resume.smk"
 include: "workflow/rules/common.smk"
 include: "workflow/rules/cluster.smk"
 
 
 # every experiment is a plug-in: workflow/rules/<name>.smk registers its declaration
 INFRASTRUCTURE = (
+    "resume",
     "common",
     "cluster",
     "selection_common",

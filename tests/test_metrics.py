@@ -183,3 +183,21 @@ def test_nieqa_leaves_out_neighbourhoods_without_spread():
     spread_only = nieqa(states[30:], truth[30:], n_neighbors=5).local_measure
     assert nieqa(states, truth, n_neighbors=5).local_measure >= 0.9 * spread_only
     assert nieqa(np.zeros((10, 2)), np.zeros((10, 1)), n_neighbors=3) == (0.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_nieqa_ranks_states_of_more_dimensions_than_the_ground_truth(seed):
+    """The in-hand case: a 1-D angle, 600 samples, k = 10 (issue 17)."""
+    rng = np.random.default_rng(seed)
+    angle = rng.uniform(-90, 90, (600, 1))
+    states = {
+        "padded": np.hstack([angle, rng.normal(0, angle.std(), (600, 4))]),  # the truth in it
+        "noisy": angle + rng.normal(0, 5, (600, 1)),  # the truth with 5 deg of noise
+        "random": rng.normal(size=(600, 5)),  # nothing of the truth
+    }
+    scores = {name: nieqa(s, angle, n_neighbors=10) for name, s in states.items()}
+    for measure in ("local_measure", "global_measure", "overall"):
+        values = [getattr(scores[name], measure) for name in ("padded", "noisy", "random")]
+        assert values == sorted(values) and len(set(values)) == 3, (measure, values)
+    assert scores["padded"].overall < 1e-6  # the exact angle is read out of the state
+    assert scores["random"].local_measure > 0.8  # chance, not the 0.49 of per-neighbourhood fits

@@ -177,3 +177,52 @@ def test_profiles_take_resources_from_config(tmp_path):
     assert result.returncode == 0, result.stderr[-3000:]
     assert "cpus_per_task=1" in result.stdout and "mem_mb=2000" in result.stdout
     assert Path(workdir / "results").exists() is False
+
+
+@pytest.mark.workflow
+def test_a_stale_lock_is_removed_and_a_live_one_left_alone(tmp_path):
+    workdir = make_workdir(tmp_path / "locked", TINY)
+    target = "results/tables/arcube_fig5_posterior.csv"
+    locks = workdir / ".snakemake" / "locks"
+
+    def lock():  # what Snakemake leaves when it is killed while making the target
+        locks.mkdir(parents=True)
+        (locks / "0.output.lock").write_text(f"{target}\n")
+
+    lock()
+    partial = workdir / "results" / "tables" / ".arcube_fig5_posterior.csv.tmp.x1.csv"
+    partial.parent.mkdir(parents=True)
+    partial.write_text("half")  # an atomic write the kill interrupted
+    result = run_snakemake(workdir, "--cores", "1", target)
+    assert result.returncode == 0, result.stderr[-3000:]
+    notes = [line for line in result.stderr.splitlines() if line.startswith("psr-workbench:")]
+    assert notes == [f"psr-workbench: the lock of {workdir.resolve()} is removed: left by a"
+                     " killed run (no Snakemake process is alive here)"]  # fmt: skip
+    assert (workdir / target).exists() and not partial.exists() and not locks.exists()
+    lock()
+    alive = tmp_path / "bin" / "snakemake"  # a Snakemake process running in the directory
+    alive.parent.mkdir()
+    alive.write_text("#!/bin/sh\nsleep 60\n")
+    alive.chmod(0o755)
+    other = subprocess.Popen([str(alive)], cwd=workdir)
+    try:
+        result = run_snakemake(workdir, "--cores", "1", "--forcerun", "arcube_fig5", target)
+    finally:
+        other.kill()
+        other.wait()
+    assert result.returncode != 0 and "LockException" in result.stderr + result.stdout
+    assert f"held by the running Snakemake process {other.pid}: left alone" in result.stderr
+    assert (locks / "0.output.lock").exists()
+
+
+def test_plain_snakemake_in_the_repository_uses_the_default_profile():
+    assert (REPO / "profiles" / "default").resolve() == REPO / "workflow" / "profiles" / "default"
+    result = subprocess.run(
+        [sys.executable, "-m", "snakemake", "--list-target-rules"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "Using workflow specific profile profiles/default" in result.stdout + result.stderr

@@ -1,9 +1,13 @@
 """Sweep review on the tiny run: run index, report in Chromium, notebooks, cluster executor."""
 
 import json
+import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
+from pathlib import Path
 
 import nbformat
 import pandas as pd
@@ -150,11 +154,8 @@ def test_report_opens_in_headless_chromium_with_every_figure(tiny_run):
         assert figure in dom
 
 
-@pytest.mark.cluster
-def test_cluster_generic_executor_gives_the_local_tables(tiny_run, tmp_path):
-    workdir = make_workdir(tmp_path / "cluster", TINY)
-    # CI time: reuse the local run's Drake traces and benchmark timings (inputs, not tables);
-    # every sweep point, table, figure and run-index job goes through the fake scheduler
+def _reuse_inputs(tiny_run, workdir):
+    """CI time: the tiny run's Drake traces and benchmark results (inputs, not tables)."""
     results = tiny_run / "results"
     for experiment in ("inhand", "wam"):
         data = workdir / "results" / experiment / "data"
@@ -163,6 +164,45 @@ def test_cluster_generic_executor_gives_the_local_tables(tiny_run, tmp_path):
     (workdir / "results" / "benchmarks").mkdir()
     for timing in (results / "benchmarks").glob("bench_*.tsv"):
         shutil.copy2(timing, workdir / "results" / "benchmarks")
+
+
+def test_a_killed_run_resumes_to_the_tables_of_an_uninterrupted_one(tiny_run, tmp_path):
+    """SIGKILL to `make run` in the middle of a job, then `make run` again."""
+    workdir = make_workdir(tmp_path / "killed", TINY)
+    shutil.copy(REPO / "Makefile", workdir)
+    _reuse_inputs(tiny_run, workdir)
+    venv = Path(sys.executable).parent.parent  # the tests' environment, not a new .venv
+    make = ["make", "-C", str(workdir), "-o", str(venv / ".installed"), f"VENV={venv}", "run"]
+    first = subprocess.Popen(
+        make, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
+    running = workdir / ".snakemake" / "incomplete"  # a marker per output of a running job
+    finished = workdir / "results" / "inhand" / "validation"
+    deadline = time.monotonic() + 1200  # a guard against a hung run, not a measurement
+    while not (list(finished.rglob("scores.csv")) and any(running.glob("*"))):
+        assert first.poll() is None, "the run ended before it could be killed"
+        assert time.monotonic() < deadline
+        time.sleep(0.1)
+    os.killpg(first.pid, signal.SIGKILL)  # make, snakemake and the running jobs
+    first.wait()
+    assert (workdir / ".snakemake" / "locks").is_dir()  # what the killed run left
+    second = subprocess.run(make, capture_output=True, text=True, timeout=1800)
+    assert second.returncode == 0, second.stderr[-3000:]
+    notes = [line for line in second.stderr.splitlines() if line.startswith("psr-workbench:")]
+    assert len(notes) == 1 and "removed: left by a killed run" in notes[0]
+    uninterrupted, resumed = _tables(tiny_run), _tables(workdir)
+    assert sorted(uninterrupted) == sorted(resumed)
+    for name in uninterrupted:
+        pd.testing.assert_frame_equal(uninterrupted[name], resumed[name], obj=name)
+    assert not list((workdir / "results").rglob("*.tmp*"))
+    assert not (workdir / ".snakemake" / "locks").exists()
+
+
+@pytest.mark.cluster
+def test_cluster_generic_executor_gives_the_local_tables(tiny_run, tmp_path):
+    workdir = make_workdir(tmp_path / "cluster", TINY)
+    # every sweep point, table, figure and run-index job goes through the fake scheduler
+    _reuse_inputs(tiny_run, workdir)
     fake = REPO / "tests" / "fake_cluster"
     state = tmp_path / "jobs"
     result = run_snakemake(

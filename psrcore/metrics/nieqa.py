@@ -82,6 +82,35 @@ def _best_rotation(X, Y, scales, Q):
     return _polar(M)
 
 
+def _alignment(X, Y, n_iter):
+    """Centred ``X``, ``Y`` and the ``Q``, ``Lambda`` minimising ``||X - Y Lambda Q^T||_F``.
+
+    Block-coordinate descent (exact ``Lambda``, exact or majorised ``Q``) started from the
+    polar factor of the unconstrained least-squares map. Returns ``(X, Y, Q, scales, loss)``.
+    """
+    X, Y = _centred(X), _centred(Y)
+    total = (X**2).sum(axis=(-2, -1))
+
+    def residual(Q, scales):
+        return ((X - (Y * scales[..., None, :]) @ np.swapaxes(Q, -1, -2)) ** 2).sum(axis=(-2, -1))
+
+    # initialisation: X ~ Y A^T by least squares, A = Q Lambda with Lambda = column norms of A
+    A = np.swapaxes(np.linalg.pinv(Y) @ X, -1, -2)
+    norms = np.linalg.norm(A, axis=-2)
+    Q = _polar(A / np.where(norms > 0, norms, 1.0)[..., None, :])
+    scales = _best_scales(X, Y, Q)
+    loss = residual(Q, scales)
+    for _ in range(n_iter):
+        Q = _best_rotation(X, Y, scales, Q)
+        scales = _best_scales(X, Y, Q)
+        new_loss = residual(Q, scales)
+        converged = np.all(loss - new_loss <= 1e-10 * total + 1e-300)
+        loss = new_loss
+        if converged:
+            break
+    return X, Y, Q, scales, loss
+
+
 def asim(X, Y, n_iter=50):
     """Anisotropic scaling independent measure of configurations ``Y`` against ``X``.
 
@@ -108,29 +137,26 @@ def asim(X, Y, n_iter=50):
     ndarray of shape (...)
         Values in [0, 1]; 0 where ``X`` has no spread (nothing to preserve).
     """
-    X, Y = _centred(X), _centred(Y)
+    X, _, _, _, loss = _alignment(X, Y, n_iter)
     total = (X**2).sum(axis=(-2, -1))
-
-    def residual(Q, scales):
-        return ((X - (Y * scales[..., None, :]) @ np.swapaxes(Q, -1, -2)) ** 2).sum(axis=(-2, -1))
-
-    # initialisation: X ~ Y A^T by least squares, A = Q Lambda with Lambda = column norms of A
-    A = np.swapaxes(np.linalg.pinv(Y) @ X, -1, -2)
-    norms = np.linalg.norm(A, axis=-2)
-    Q = _polar(A / np.where(norms > 0, norms, 1.0)[..., None, :])
-    scales = _best_scales(X, Y, Q)
-    loss = residual(Q, scales)
-    for _ in range(n_iter):
-        Q = _best_rotation(X, Y, scales, Q)
-        scales = _best_scales(X, Y, Q)
-        new_loss = residual(Q, scales)
-        converged = np.all(loss - new_loss <= 1e-10 * total + 1e-300)
-        loss = new_loss
-        if converged:
-            break
     spread = total > 1e-24 * max(1.0, float(np.abs(X).max(initial=0.0)) ** 2)
     # the last step is the exact Lambda-step, so loss <= total (Lambda = 0 is feasible)
     return np.where(spread, np.clip(loss / np.where(spread, total, 1.0), 0.0, 1.0), 0.0)
+
+
+def _readout(states, ground_truth, n_iter):
+    """The states' one scaled rigid projection onto the ground truth's dimension.
+
+    ``Y Lambda Q^T`` of the ASIM alignment of all of ``states`` to ``ground_truth``
+    (:func:`asim`; ``Q`` with orthonormal rows when the states have more dimensions): a
+    single linear readout of the truth, the same for every sample.
+
+    Returns
+    -------
+    ndarray of shape (n_samples, n_truth_dims)
+    """
+    _, Y, Q, scales, _ = _alignment(ground_truth, states, n_iter)
+    return (Y * scales) @ Q.T
 
 
 def _local_measure(states, ground_truth, n_neighbors, n_iter):
@@ -154,7 +180,8 @@ def nieqa(
     * local measure: ``M_L = 1/N sum_i M(X_i, Y_i)`` over the neighbourhoods ``X_i`` (sample i
       and its ``n_neighbors`` nearest neighbours in the ground truth) and the learned states
       ``Y_i`` of the same samples; neighbourhoods whose ground truth is one repeated point are
-      left out (0 if all are);
+      left out (0 if all are). When the states have more dimensions than the ground truth,
+      ``Y_i`` are the samples of the states' readout (see Notes);
     * global measure: ``M_G = M(X_L, Y_L)`` on the landmark points;
     * overall measure: ``M = alpha M_L + (1 - alpha) M_G``.
 
@@ -185,6 +212,21 @@ def nieqa(
 
     Notes
     -----
+    Ground truth of lower dimension than the states (the in-hand angle, 1-D, against states of
+    3 or 5 dimensions) is outside the paper, whose embeddings have at most the dimension of the
+    data. Aligning each neighbourhood of k + 1 points separately would let the alignment pick a
+    new projection of the states per neighbourhood, and a projection of 5 free dimensions fits a
+    1-D neighbourhood of 11 points by chance: random 5-D states scored 0.49 locally, better than
+    the angle with 5 deg of noise (0.86). Here the states are first mapped to the truth's
+    dimension by one readout for all samples, ``Y Lambda Q^T`` of the ASIM alignment of every
+    sample (a scaled rigid projection: the truth as linearly read out of the state), and the
+    local measure aligns the neighbourhoods of that readout, so a neighbourhood only gets its
+    own scale and rigid motion, as in the paper. Random 5-D states then score about 0.9
+    locally (chance), the noisy angle 0.87 and the true angle padded with 4 noise dimensions 0:
+    extra state dimensions that do not carry the truth are not penalised (KNN-MSE, whose
+    neighbours are searched in the whole state space, is the measure that penalises them). The
+    global measure is unchanged: one alignment of all the landmarks.
+
     Departures from the paper, where the original data are a high-dimensional sample of a
     manifold: here the ground truth is already the manifold's coordinates, so neighbourhoods
     and landmark configurations use its Euclidean coordinates directly (no geodesic distances
@@ -204,12 +246,15 @@ def nieqa(
     n_landmarks = check_int("n_landmarks", n_landmarks, 2, n_samples, none_ok=True)
     alpha = check_real("alpha", alpha, 0.0, 1.0)
     n_iter = check_int("n_iter", n_iter, 0)
-    local_measure = _local_measure(states, ground_truth, n_neighbors, n_iter)
     if n_landmarks is None or n_landmarks == n_samples:
         landmarks = np.arange(n_samples)
     else:
         rng = check_random_state(random_state)
         landmarks = np.sort(rng.choice(n_samples, n_landmarks, replace=False))
     global_measure = float(asim(ground_truth[landmarks], states[landmarks], n_iter=n_iter))
+    local_states = states
+    if states.shape[1] > ground_truth.shape[1]:
+        local_states = _readout(states, ground_truth, n_iter)
+    local_measure = _local_measure(local_states, ground_truth, n_neighbors, n_iter)
     overall = alpha * local_measure + (1.0 - alpha) * global_measure
     return NIEQAScore(local_measure, global_measure, float(overall))

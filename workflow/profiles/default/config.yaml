@@ -1,4 +1,7 @@
-# Local runs: snakemake --workflow-profile workflow/profiles/default
+# Local runs: `make run`, and plain `snakemake` from the repository root, which finds this
+# profile through the profiles/ link next to the Snakefile (Snakemake's default workflow
+# profile is profiles/default there). rerun-incomplete reruns the jobs a killed run left
+# half done; workflow/rules/resume.smk removes the stale lock such a run leaves.
 cores: 2
 printshellcmds: true
 rerun-incomplete: true
