@@ -151,7 +151,7 @@ def test_run_index_flags_rows_whose_code_changed(tmp_path, toy_tree):
     assert index["code_changed"].tolist() == [True, False]
     assert index["changed_sources"].tolist() == ["toy/model.py", ""]
     assert index["source_hash"].iloc[0] != index["source_hash"].iloc[1]
-    assert index["git_dirty"].tolist() == ["False", "True"]
+    assert index["git_dirty"].tolist() == [False, True]
 
 
 def test_build_info_outside_git_is_unknown(tmp_path):

@@ -250,6 +250,7 @@ def run_index(runs, build, root=SOURCE_ROOT):
         row.update({f"version_{name}": v for name, v in build["versions"].items()})
         rows.append(row)
     table = pd.DataFrame(rows)
+    table["git_dirty"] = table["git_dirty"].astype("boolean")  # missing outside git
     keys = _ordered(key for run in runs for key in run.get("point", {}))
     parameters = [key for key in keys if key in table and key not in ("method", "seed")]
     parameters += ["seed"] if "seed" in table else []
@@ -266,7 +267,7 @@ def _provenance_columns(provenance, root):
     changed = changed_sources(provenance, root)
     return {
         "git_commit": provenance["git_commit"],
-        "git_dirty": str(provenance["git_dirty"]),
+        "git_dirty": provenance["git_dirty"] if provenance["git_dirty"] != "unknown" else None,
         "source_hash": provenance["source_hash"],
         "code_changed": bool(changed),
         "changed_sources": " ".join(changed),
