@@ -226,3 +226,25 @@ def test_plain_snakemake_in_the_repository_uses_the_default_profile():
     )
     assert result.returncode == 0, result.stderr[-3000:]
     assert "Using workflow specific profile profiles/default" in result.stdout + result.stderr
+
+
+def _report_calls(text):
+    """The argument text of every report(...) call, parentheses balanced."""
+    calls, start = [], text.find("report(")
+    while start >= 0:
+        depth, end = 0, start + len("report")
+        for end in range(start + len("report"), len(text)):
+            depth += {"(": 1, ")": -1}.get(text[end], 0)
+            if depth == 0:
+                break
+        calls.append(text[start : end + 1])
+        start = text.find("report(", end)
+    return calls
+
+
+@pytest.mark.parametrize("path", RULE_FILES[1:], ids=lambda p: p.name)
+def test_every_report_entry_has_a_subcategory_and_labels(path):
+    """README.md (Report): subcategories are the paper's figures and tables, labels the sweep."""
+    for call in _report_calls(path.read_text()):
+        for keyword in ("caption=", "category=", "subcategory=", "labels="):
+            assert keyword in call, (path.name, keyword, call[:80])

@@ -99,13 +99,35 @@ def test_every_experiment_has_a_review_notebook(tiny_run):
     assert set(described["experiments"]) - {"bench"} <= names
 
 
+def test_results_readme_lists_every_output(tiny_run):
+    import fnmatch
+    import re
+
+    rows = (REPO / "results" / "README.md").read_text().splitlines()
+    patterns = [
+        p
+        for row in rows
+        if row.startswith("| `")
+        for p in re.findall(r"`([^`]+)`", row.split(" | ")[0])
+    ]
+    results = tiny_run / "results"
+    files = [p.relative_to(results).as_posix() for p in results.rglob("*") if p.is_file()]
+    assert len(files) > 200
+    unlisted = [f for f in files if not any(fnmatch.fnmatchcase(f, p) for p in patterns)]
+    assert unlisted == []
+
+
 @pytest.mark.notebooks
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
-def test_notebook_executes_on_the_tiny_results(tiny_run, path):
+def test_notebook_executes_on_the_tiny_results(tiny_run, path, tmp_path, monkeypatch):
+    """From a folder with no results/ above it: the notebook finds them through $PSR_RESULTS."""
     from nbclient import NotebookClient
 
-    folder = tiny_run / "workflow" / "notebooks"
-    notebook = nbformat.read(folder / path.name, as_version=4)
+    folder = tmp_path / "review"
+    folder.mkdir()
+    assert not [p for p in folder.parents if (p / "results").is_dir()]
+    monkeypatch.setenv("PSR_RESULTS", str(tiny_run / "results"))
+    notebook = nbformat.read(REPO / "workflow" / "notebooks" / path.name, as_version=4)
     NotebookClient(
         notebook, timeout=300, kernel_name="python3", resources={"metadata": {"path": folder}}
     ).execute()  # raises CellExecutionError on the first failing cell

@@ -24,7 +24,7 @@ def live_snakemake_processes(directory):
     A process whose working directory cannot be read (another user's) counts: it may be
     running here. None where /proc is missing (nothing can be told).
     """
-    proc = Path("/proc")
+    proc = Path(os.sep, "proc")  # the process table of Linux
     if not proc.is_dir():
         return None
     ours = {os.getpid(), os.getppid()}

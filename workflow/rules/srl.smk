@@ -46,7 +46,13 @@ rule srl_point:
             wildcards.data
         ],
     output:
-        scores=f"results/srl/{SRL_SPACE.wildcard_pattern}/scores.csv",
+        scores=report(
+            f"results/srl/{SRL_SPACE.wildcard_pattern}/scores.csv",
+            caption="../report/srl_point.rst",
+            category=SRL_CATEGORY,
+            subcategory="Sweep points",
+            labels=point_labels(SRL_SPACE),
+        ),
         states=f"results/srl/{SRL_SPACE.wildcard_pattern}/states.npz",
         sidecar=f"results/srl/{SRL_SPACE.wildcard_pattern}/states.json",
         params=f"results/srl/{SRL_SPACE.wildcard_pattern}/params.json",
@@ -81,6 +87,7 @@ rule srl_tables:
             caption="../report/srl_tables.rst",
             category=SRL_CATEGORY,
             subcategory="Scores",
+            labels={**sweep_labels(SRL_SPACE), "table": "scores"},
         ),
         summary="results/tables/srl_summary.csv",
         table_csv="results/tables/srl_table.csv",
@@ -89,6 +96,7 @@ rule srl_tables:
             caption="../report/srl_tables.rst",
             category=SRL_CATEGORY,
             subcategory="Scores",
+            labels={**sweep_labels(SRL_SPACE), "table": "summary"},
         ),
     log:
         "results/logs/srl_tables.log",
@@ -112,6 +120,7 @@ rule srl_figure:
             caption="../report/srl_figure.rst",
             category=SRL_CATEGORY,
             subcategory="Projections",
+            labels=sweep_labels(SRL_SPACE, seed=SRL["seeds"][0]),
         ),
     log:
         "results/logs/srl_figure.log",

@@ -79,6 +79,11 @@ WAM_FIGURE_POINT = {
 }
 
 
+# report labels of the figures: the figure point, or the methods at its size and rank
+WAM_FIGURE_LABELS = sweep_labels(WAM_SPACE, **WAM_FIGURE_POINT)
+WAM_METHOD_LABELS = sweep_labels(
+    WAM_SPACE, train_size=WAM_FIGURES["train_size"], rank=WAM_FIGURES["rank"]
+)
 WAM_TRAIN = split_files("wam", "train", WAM_SPLITS["train"][1])
 register_experiment(
     WAM_DECLARATION,
@@ -176,7 +181,13 @@ rule wam_point:
         selection="results/tables/wam_selection.csv",
     output:
         steps=f"results/wam/{WAM_POINT}/steps.csv",
-        metrics=f"results/wam/{WAM_POINT}/metrics.csv",
+        metrics=report(
+            f"results/wam/{WAM_POINT}/metrics.csv",
+            caption="../report/wam_point.rst",
+            category=WAM_CATEGORY,
+            subcategory="Sweep points",
+            labels=point_labels(WAM_SPACE),
+        ),
         params=f"results/wam/{WAM_POINT}/params.json",
     log:
         f"results/logs/wam_point/{WAM_POINT}.log",
@@ -238,12 +249,14 @@ rule wam_tables:
             caption="../report/wam_tables.rst",
             category=WAM_CATEGORY,
             subcategory="Tables",
+            labels={**sweep_labels(WAM_SPACE), "table": "errors"},
         ),
         summary=report(
             "results/tables/wam_summary.csv",
             caption="../report/wam_tables.rst",
             category=WAM_CATEGORY,
             subcategory="Tables",
+            labels={**sweep_labels(WAM_SPACE), "table": "summary"},
         ),
         summary_md="results/tables/wam_summary.md",
         steps="results/tables/wam_steps.csv",
@@ -266,6 +279,7 @@ rule wam_fig3a:
             caption="../report/wam_fig3a.rst",
             category=WAM_CATEGORY,
             subcategory="Fig. 3A",
+            labels={"data": "train", "joint": str(WAM_FIGURES["encoder_joint"])},
         ),
     log:
         "results/logs/wam_fig3a.log",
@@ -288,12 +302,14 @@ rule wam_fig4_fig5cd:
             caption="../report/wam_fig4.rst",
             category=WAM_CATEGORY,
             subcategory="Fig. 4",
+            labels=WAM_FIGURE_LABELS,
         ),
         fig5cd=report(
             "results/figures/wam_fig5cd_images.png",
             caption="../report/wam_fig5cd.rst",
             category=WAM_CATEGORY,
             subcategory="Figs. 5C, 5D",
+            labels=WAM_FIGURE_LABELS,
         ),
     log:
         "results/logs/wam_fig4_fig5cd.log",
@@ -315,12 +331,14 @@ rule wam_fig5ab_fig6:
             caption="../report/wam_fig5ab.rst",
             category=WAM_CATEGORY,
             subcategory="Figs. 5A, 5B",
+            labels=WAM_METHOD_LABELS,
         ),
         fig6=report(
             "results/figures/wam_fig6_one_step.png",
             caption="../report/wam_fig6.rst",
             category=WAM_CATEGORY,
             subcategory="Fig. 6",
+            labels=WAM_METHOD_LABELS,
         ),
     log:
         "results/logs/wam_fig5ab_fig6.log",
