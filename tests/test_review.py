@@ -28,6 +28,8 @@ def _comparable(table):
     if "experiment" in table:
         table = table[table["experiment"] != "bench"]
     timed = [c for c in table.columns if c in TIMING or "time" in c or c == "meets_target"]
+    # the commit and dirty flag describe the checkout, which may move between two test runs
+    timed += [c for c in ("git_commit", "git_dirty") if c in table.columns]
     return table.drop(columns=timed).reset_index(drop=True)
 
 

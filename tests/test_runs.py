@@ -149,7 +149,8 @@ def test_run_index_flags_rows_whose_code_changed(tmp_path, toy_tree):
     build = {"python": "3", "versions": {}}
     index = run_index(runs, build, root=toy_tree)
     assert index["code_changed"].tolist() == [True, False]
-    assert index["changed_sources"].tolist() == ["toy/model.py", ""]
+    assert index["changed_sources"].iloc[0] == "toy/model.py"
+    assert pd.isna(index["changed_sources"].iloc[1])
     assert index["source_hash"].iloc[0] != index["source_hash"].iloc[1]
     assert index["git_dirty"].tolist() == [False, True]
 

@@ -270,7 +270,7 @@ def _provenance_columns(provenance, root):
         "git_dirty": provenance["git_dirty"] if provenance["git_dirty"] != "unknown" else None,
         "source_hash": provenance["source_hash"],
         "code_changed": bool(changed),
-        "changed_sources": " ".join(changed),
+        "changed_sources": " ".join(changed) or None,
     }
 
 
