@@ -41,9 +41,10 @@ def _tables(workdir):
 def test_run_index_has_one_row_per_job_and_every_metric(tiny_run):
     tables = tiny_run / "results" / "tables"
     index = pd.read_parquet(tables / "runs.parquet")
-    pd.testing.assert_frame_equal(
-        _comparable(index), _comparable(pd.read_csv(tables / "runs.csv")), check_dtype=False
-    )
+    parquet, csv = _comparable(index), _comparable(pd.read_csv(tables / "runs.csv"))
+    missing = parquet.isna()  # None in parquet, NaN in CSV
+    assert (missing == csv.isna()).all().all()
+    pd.testing.assert_frame_equal(parquet.mask(missing), csv.mask(missing), check_dtype=False)
     assert index.groupby("experiment").size().to_dict() == JOBS
     described = json.loads((tables / "runs.json").read_text())["experiments"]
     for experiment, spec in described.items():
