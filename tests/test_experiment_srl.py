@@ -65,8 +65,12 @@ def test_split_keeps_the_last_fraction_for_scoring():
 def test_ground_truth_is_the_floor_and_the_table_has_every_method():
     fit, evaluate = (history_inputs(part, 2, n_actions=2) for part in split_episodes(_walks(), 0.5))
     psr = (fit.X[:, :3] @ np.ones((3, 4)), evaluate.X[:, :3] @ np.ones((3, 4)))
-    states = learned_representations(fit, evaluate, 2, random_state=0, psr_states=psr)
+    states, fits = learned_representations(fit, evaluate, 2, random_state=0, psr_states=psr)
     assert list(states) == list(METHODS)
+    # both iterative fits end by a criterion (early stopping or tolerance), not the budget
+    converged = fits[fits["metric"] == "fit_converged"].set_index("method")["value"]
+    assert converged.to_dict() == {"autoencoder": 1.0, "robotic_priors": 1.0}
+    assert (fits[fits["metric"] == "fit_iterations"]["value"] >= 1).all()
     assert all(s.shape[0] == len(evaluate.X) for s in states.values())
     assert states["psr"].shape[1] == 2  # reduced by PCA from 4
     scores = score_rows(states, evaluate.ground_truth, k=3, n_neighbors=6)
@@ -96,4 +100,17 @@ def test_summary_gives_a_cell_per_method_and_metric_with_intervals():
     # the t interval of (0, 1, 2) is [-1.48, 3.48]: GTC's is cut to its range [0, 1]
     gtc = summary.query("method == 'pca' and metric == 'gtc'").iloc[0]
     assert (gtc["low"], gtc["high"]) == (0.0, 1.0)
-    assert table.columns.tolist() == ["data", "method", *METRICS]
+    assert table.columns.tolist() == ["data", "method", *METRICS, "flag"]
+    assert (table["flag"] == "").all()
+
+
+def test_a_fit_that_did_not_converge_is_a_flagged_row():
+    tidy = pd.DataFrame(
+        [("toy", method, metric, seed, 1.0) for method in ("pca", "autoencoder")
+         for metric in METRICS for seed in (0, 1, 2)]
+        + [("toy", "autoencoder", "fit_converged", seed, float(seed != 1)) for seed in (0, 1, 2)],
+        columns=["data", "method", "metric", "seed", "value"],
+    )  # fmt: skip
+    _, table = summarise_scores(tidy)
+    flags = table.set_index("method")["flag"]
+    assert flags["autoencoder"] == "NOT CONVERGED in 1 of 3 seeds" and flags["pca"] == ""

@@ -73,15 +73,56 @@ def test_autoencoder_errors():
         fitted.inverse_transform(np.zeros((4, 3)))
 
 
+def _problem(priors, observations, actions, rewards, starts):
+    """The priors' objective on standardised observations, and its pair counts."""
+    labels = priors._action_labels(actions, len(observations))
+    Z = (observations - observations.mean(axis=0)) / observations.std(axis=0)
+    return priors._make_problem(Z, labels, rewards, starts, np.random.default_rng(0))
+
+
+def test_autoencoder_early_stopping_keeps_the_weights_of_the_best_validation_loss():
+    X = _line_world(400, seed=1)[0]
+    autoencoder = AutoEncoder(
+        n_components=1, hidden_layer_sizes=(8,), max_iter=5000, early_stopping=True, random_state=0
+    ).fit(X)
+    assert autoencoder.converged_ and autoencoder.stop_reason_ in ("validation", "tolerance")
+    assert autoencoder.n_iter_ < 5000
+    # eq. 2's reconstruction loss of the kept weights on the held-out tail (the last 40 rows)
+    tail = X[360:]
+    decoded = autoencoder.inverse_transform(autoencoder.transform(tail))
+    error = (decoded - tail) / autoencoder.scale_
+    penalty = autoencoder.alpha * sum(np.sum(W**2) for W in autoencoder.coefs_)
+    loss = (np.sum(error**2) + penalty) / (2 * len(tail))
+    assert autoencoder.validation_loss_ == pytest.approx(loss, rel=1e-9)
+    np.testing.assert_allclose(autoencoder.mean_, X[:360].mean(axis=0))  # fit rows only
+    with pytest.warns(ConvergenceWarning, match="max_iter=3"):
+        short = AutoEncoder(max_iter=3, early_stopping=True).fit(X)
+    assert not short.converged_ and short.stop_reason_ == "max_iter"
+
+
+def test_robotic_priors_early_stopping_on_held_out_transitions():
+    observations, actions, rewards, _ = _line_world(400, seed=2)
+    priors = RoboticPriors(n_components=1, max_iter=5000, early_stopping=True, random_state=0)
+    priors.fit(observations, actions=actions, rewards=rewards)
+    assert priors.converged_ and priors.stop_reason_ in ("validation", "tolerance")
+    assert np.isfinite(priors.validation_loss_) and priors.n_iter_ < 5000
+    plain = RoboticPriors(n_components=1, max_iter=5000, random_state=0)
+    plain.fit(observations, actions=actions, rewards=rewards)
+    assert plain.validation_loss_ is None and plain.stop_reason_ == "tolerance"
+    with pytest.warns(ConvergenceWarning, match="max_iter=1"):
+        short = RoboticPriors(max_iter=1).fit(observations, actions=actions)
+    assert not short.converged_ and short.stop_reason_ == "max_iter"
+
+
 def test_robotic_priors_gradient_matches_finite_differences():
     observations, actions, _, position = _line_world(60, seed=3)
     rewards = (position > np.median(position)).astype(float)
     starts = np.zeros(60, bool)
     starts[[0, 30]] = True
     priors = RoboticPriors(n_components=2, variation_weight=0.5, n_pairs=300, alpha=0.01)
-    problem = priors._make_problem(observations, actions, rewards, starts)
+    problem, counts = _problem(priors, observations, actions, rewards, starts)
     assert all(weight > 0 for weight in problem.weights.values())
-    assert priors.n_pairs_["causality"] > 0
+    assert counts["causality"] > 0
     w = np.random.default_rng(4).normal(size=2 * 10) * 0.3
     _, gradient = problem.loss_and_gradient(w)
     expected = _central_differences(lambda v: problem.loss_and_gradient(v)[0], w)
@@ -94,7 +135,7 @@ def test_robotic_priors_losses_match_a_plain_reference():
     starts = np.zeros(40, bool)
     starts[[0, 25]] = True
     priors = RoboticPriors(n_components=2, n_pairs=200)
-    problem = priors._make_problem(observations, actions, rewards, starts)
+    problem, counts = _problem(priors, observations, actions, rewards, starts)
     W = np.random.default_rng(6).normal(size=(2, 10)) * 0.2
     states = problem.X @ W.T
     begin = [t for t in range(39) if not starts[t + 1]]  # transitions t -> t+1 in an episode
@@ -111,7 +152,7 @@ def test_robotic_priors_losses_match_a_plain_reference():
         if rewards[t1 + 1] != rewards[t2 + 1]:
             causal.append(similarity)
     values = problem.terms(W)[0]
-    assert len(first) == 200 and priors.n_pairs_["causality"] == len(causal) > 0
+    assert len(first) == 200 and counts["causality"] == len(causal) > 0
     assert values["temporal"] == pytest.approx(temporal)
     assert values["proportionality"] == pytest.approx(np.mean(proportional), abs=1e-9)
     assert values["repeatability"] == pytest.approx(np.mean(repeat))

@@ -60,7 +60,12 @@ def test_all_targets_built(tiny_run):
     assert set(goals["goal_index"]) == {0, 1, 2, 3}
     assert set(goals.query("metric == 'success'")["value"]) <= {0, 1}
     scores = pd.read_csv(results / "tables" / "srl_scores.csv")
-    assert len(scores) == 2 * 6 * 4 and scores["value"].notna().all()  # data x methods x metrics
+    assert scores["value"].notna().all()
+    quality = scores[scores["metric"].isin(["knn_mse", "nieqa_local", "nieqa_global", "gtc"])]
+    assert len(quality) == 2 * 6 * 4  # data x methods x metrics
+    fits = scores[scores["metric"] == "fit_converged"]  # data x (auto-encoder, robotic priors)
+    assert len(fits) == 2 * 2 and set(fits["value"]) <= {0.0, 1.0}
+    assert "flag" in pd.read_csv(results / "tables" / "srl_table.csv")
     for _, rows in scores.query("metric == 'knn_mse'").groupby("data"):
         floor = rows.set_index("method")["value"]
         assert floor["ground_truth"] == floor.min()

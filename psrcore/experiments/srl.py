@@ -14,13 +14,16 @@ Inputs are histories: the last ``window`` steps' actions (one-hot when discrete)
 observations, flattened, so that the baselines see what the PSR's features see.
 """
 
+import contextlib
 import logging
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 from sklearn.decomposition import PCA
 from sklearn.ensemble import RandomForestRegressor
+from sklearn.exceptions import ConvergenceWarning
 from sklearn.preprocessing import StandardScaler
 
 from psrcore.data import as_trajectory_list
@@ -34,6 +37,18 @@ from psrcore.utils.stats import group_intervals
 
 METHODS = ("ground_truth", "supervised", "psr", "pca", "autoencoder", "robotic_priors")
 METRICS = ("knn_mse", "nieqa_local", "nieqa_global", "gtc")
+# the baselines fitted by iterative optimisation: how each fit ended is a row of the scores
+FITTED = ("autoencoder", "robotic_priors")
+FIT_METRICS = ("fit_converged", "fit_iterations")
+# what they are given to converge at paper scale (5000 samples x 3079 arm features): a budget of
+# iterations L-BFGS-B does not reach, and early stopping on the last tenth of the fit samples
+BASELINE_FIT = {
+    "max_iter": 5000,
+    "early_stopping": True,
+    "validation_fraction": 0.1,
+    "n_iter_no_change": 20,
+    "validation_tol": 1e-4,
+}
 # the values each metric takes (KNN-MSE >= 0; NIEQA and GTC in [0, 1])
 METRIC_RANGES = {
     "knn_mse": (0, None),
@@ -62,6 +77,16 @@ DECLARATION = Experiment(
         for method in METHODS
         if method != "ground_truth"
         for metric in METRICS
+    )
+    + tuple(
+        Metric(
+            f"{method}_fit_converged",
+            "scores.csv",
+            lower_is_better=False,
+            metric="fit_converged",
+            where=f"method == '{method}'",
+        )
+        for method in FITTED
     ),
 )
 
@@ -177,7 +202,10 @@ def learned_representations(
 
     Returns
     -------
-    dict of str to ndarray of shape (n_eval_samples, n_dims)
+    states : dict of str to ndarray of shape (n_eval_samples, n_dims)
+    fits : pandas.DataFrame
+        :func:`fit_rows` of the auto-encoder and the robotic priors (fitted with
+        :data:`BASELINE_FIT`).
     """
     if psr_states is not None and max_fit_samples is not None:
         psr_states = (psr_states[0][:max_fit_samples], psr_states[1])
@@ -200,19 +228,44 @@ def learned_representations(
         report("psr")
     states["pca"] = PCA(n_components, random_state=random_state).fit(X_fit).transform(X_eval)
     report("pca")
-    autoencoder = AutoEncoder(n_components=n_components, random_state=random_state)
-    states["autoencoder"] = autoencoder.fit(X_fit).transform(X_eval)
+    autoencoder = AutoEncoder(n_components=n_components, random_state=random_state, **BASELINE_FIT)
+    with _convergence_recorded():
+        states["autoencoder"] = autoencoder.fit(X_fit).transform(X_eval)
     report("autoencoder")
     # continuous actions (the arm's commands) are grouped into k-means clusters for the
     # priors' same-action pairs
     clusters = _ACTION_CLUSTERS if fit.actions.ndim > 1 else None
     priors = RoboticPriors(
-        n_components=n_components, n_action_clusters=clusters, random_state=random_state
-    )
-    priors.fit(X_fit, actions=fit.actions, episode_starts=fit.episode_starts)
+        n_components=n_components, n_action_clusters=clusters, random_state=random_state,
+        **BASELINE_FIT,
+    )  # fmt: skip
+    with _convergence_recorded():
+        priors.fit(X_fit, actions=fit.actions, episode_starts=fit.episode_starts)
     states["robotic_priors"] = priors.transform(X_eval)
     report("robotic_priors")
-    return states
+    return states, fit_rows({"autoencoder": autoencoder, "robotic_priors": priors})
+
+
+@contextlib.contextmanager
+def _convergence_recorded():
+    """A baseline's ConvergenceWarning goes to the log: the scores table records the fit."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ConvergenceWarning)
+        yield
+    for warning in caught:
+        _LOG.warning("%s (flagged in the scores table)", warning.message)
+
+
+def fit_rows(fitted):
+    """Tidy rows (method, metric, value) of how each fit ended: :data:`FIT_METRICS`."""
+    rows = []
+    for method, estimator in fitted.items():
+        _LOG.info("%s: %s after %d iterations", method, estimator.stop_reason_, estimator.n_iter_)
+        rows += [
+            (method, "fit_converged", float(estimator.converged_)),
+            (method, "fit_iterations", float(estimator.n_iter_)),
+        ]
+    return pd.DataFrame(rows, columns=["method", "metric", "value"])
 
 
 def _at_most(fit_states, eval_states, n_components, random_state):
@@ -246,6 +299,8 @@ def summarise_scores(tidy):
     """Per data set, method and metric: mean and 95% CI over seeds, one column per metric.
 
     Each interval stays inside its metric's range (:data:`METRIC_RANGES`); one seed has none.
+    The table's ``flag`` column names a baseline whose fit did not converge in some seeds
+    (:func:`fit_rows`): its scores are those of an unfinished fit.
     """
     keys = ["data", "method", "metric"]
     summary = pd.concat(
@@ -266,7 +321,18 @@ def summarise_scores(tidy):
     ).reset_index()
     table["_order"] = table["method"].map(order)
     table = table.sort_values(["data", "_order"]).drop(columns="_order")
-    return summary.drop(columns="cell"), table[["data", "method", *METRICS]]
+    table["flag"] = [
+        _fit_flag(tidy, data, method) for data, method in table[["data", "method"]].values
+    ]
+    return summary.drop(columns="cell"), table[["data", "method", *METRICS, "flag"]]
+
+
+def _fit_flag(tidy, data, method):
+    """``"not converged in k of n seeds"`` for a baseline whose fit did not converge, else ""."""
+    rows = tidy[(tidy["data"] == data) & (tidy["method"] == method)]
+    converged = rows.loc[rows["metric"] == "fit_converged", "value"]
+    failed = int((converged == 0).sum())
+    return f"NOT CONVERGED in {failed} of {len(converged)} seeds" if failed else ""
 
 
 def plot_projections(panels, path):
@@ -327,8 +393,9 @@ def run_point(data, episodes, settings, model, seed, eval_fraction, k, n_neighbo
     The episodes are split by :func:`split_episodes`; the PSR (:func:`psr_filter`) and the
     baselines are fitted on the first part and scored on the rest. Returns ``(scores,
     states)``: tidy score rows (``experiment, method, data, seed, metric, value``) and the
-    states of the scored samples by method. ``progress(done, total)`` is called after the PSR,
-    each representation and each representation's scores (``log_progress``).
+    states of the scored samples by method; the scores include :func:`fit_rows` (how the
+    auto-encoder's and the robotic priors' fits ended). ``progress(done, total)`` is called
+    after the PSR, each representation and each representation's scores (``log_progress``).
     """
     steps = iter(range(1, 2 * len(METHODS) + 2))  # the PSR, then fit and score each method
 
@@ -343,7 +410,7 @@ def run_point(data, episodes, settings, model, seed, eval_fraction, k, n_neighbo
     psr = tuple(aligned_states(filter_states, part, window) for part in (fit, evaluate))
     report("PSR fit and filter")
     fit_inputs, eval_inputs = (history_inputs(p, window, n_actions) for p in (fit, evaluate))
-    states = learned_representations(
+    states, fits = learned_representations(
         fit_inputs, eval_inputs, settings["n_components"], seed, psr_states=psr,
         max_fit_samples=max_fit_samples, progress=report,
     )  # fmt: skip
@@ -352,6 +419,7 @@ def run_point(data, episodes, settings, model, seed, eval_fraction, k, n_neighbo
         states, eval_inputs.ground_truth, k, n_neighbors, seed,
         progress=lambda method: report(f"scores of {method}"),
     )  # fmt: skip
+    scores = pd.concat([scores, fits], ignore_index=True)
     _LOG.info("scores:\n%s", scores)
     scores.insert(0, "experiment", DECLARATION.name)
     scores.insert(2, "data", data)

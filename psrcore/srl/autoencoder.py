@@ -6,14 +6,17 @@ A fully connected network ``X -> hidden -> s -> hidden -> X_hat`` with a linear 
 (eq. 1), and ``inverse_transform`` is the decoder ``o_hat_t = phi^-1(s_t)`` (eq. 2).
 """
 
-import warnings
-
 import numpy as np
-from scipy.optimize import minimize
 from sklearn.base import BaseEstimator, ClassNamePrefixFeaturesOutMixin, TransformerMixin
-from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from psrcore.srl._fit import (
+    CONVERGED,
+    check_early_stopping,
+    minimize_lbfgs,
+    validation_rows,
+    warn_unless_converged,
+)
 from psrcore.utils.random import check_random_state
 from psrcore.utils.validation import check_int, check_real
 
@@ -94,6 +97,17 @@ class AutoEncoder(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimat
         Maximum L-BFGS-B iterations (>= 1).
     tol : float, default=1e-6
         Projected-gradient tolerance of L-BFGS-B (> 0).
+    early_stopping : bool, default=False
+        Hold out the last ``validation_fraction`` of the rows (a contiguous tail: rows are
+        often consecutive steps) and stop once their reconstruction loss has not improved by a
+        relative ``validation_tol`` for ``n_iter_no_change`` iterations; the weights of the best
+        validation loss are kept.
+    validation_fraction : float, default=0.1
+        In (0, 1); used with ``early_stopping``.
+    n_iter_no_change : int, default=10
+        >= 1; used with ``early_stopping``.
+    validation_tol : float, default=1e-4
+        >= 0; used with ``early_stopping``.
     random_state : None, int or numpy.random.Generator, default=0
         Seed of the Glorot-uniform initial weights
         (:func:`psrcore.utils.random.check_random_state`).
@@ -109,8 +123,16 @@ class AutoEncoder(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimat
         Standardisation of the inputs (a constant feature gets scale 1).
     loss_ : float
         Final training loss.
+    validation_loss_ : float or None
+        Best validation loss (``early_stopping``), else None.
     n_iter_ : int
         L-BFGS-B iterations run.
+    stop_reason_ : str
+        Why the fit ended: ``"tolerance"``, ``"validation"``, ``"max_iter"`` or ``"failed"``
+        (:mod:`psrcore.srl._fit`).
+    converged_ : bool
+        ``stop_reason_`` is ``"tolerance"`` or ``"validation"``; otherwise a
+        ``ConvergenceWarning`` was issued.
     n_features_in_ : int
 
     See Also
@@ -126,6 +148,10 @@ class AutoEncoder(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimat
         alpha=1e-4,
         max_iter=500,
         tol=1e-6,
+        early_stopping=False,
+        validation_fraction=0.1,
+        n_iter_no_change=10,
+        validation_tol=1e-4,
         random_state=0,
     ):
         self.n_components = n_components
@@ -133,6 +159,10 @@ class AutoEncoder(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimat
         self.alpha = alpha
         self.max_iter = max_iter
         self.tol = tol
+        self.early_stopping = early_stopping
+        self.validation_fraction = validation_fraction
+        self.n_iter_no_change = n_iter_no_change
+        self.validation_tol = validation_tol
         self.random_state = random_state
 
     def _check_params(self):
@@ -146,40 +176,44 @@ class AutoEncoder(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimat
         check_real("alpha", self.alpha, 0.0)
         check_int("max_iter", self.max_iter, 1)
         check_real("tol", self.tol, 0.0, low_inclusive=False)
+        check_early_stopping(self)
 
     def fit(self, X, y=None):
         """Train on the rows of ``X`` of shape (n_samples, n_features); ``y`` is ignored."""
         X = validate_data(self, X, dtype=np.float64)
         self._check_params()
-        self.mean_ = X.mean(axis=0)
-        std = X.std(axis=0)
+        rng = check_random_state(self.random_state)
+        n_fit = validation_rows(len(X), self.validation_fraction) if self.early_stopping else len(X)
+        self.mean_ = X[:n_fit].mean(axis=0)
+        std = X[:n_fit].std(axis=0)
         self.scale_ = np.where(std > 1e-12 * np.maximum(1.0, np.abs(self.mean_)), std, 1.0)
         standardised = (X - self.mean_) / self.scale_
         sizes = _layer_sizes(X.shape[1], self.hidden_layer_sizes, self.n_components)
-        rng = check_random_state(self.random_state)
         initial = []
         for n_in, n_out in zip(sizes[:-1], sizes[1:], strict=True):
             bound = np.sqrt(6.0 / (n_in + n_out))
             initial += [rng.uniform(-bound, bound, n_in * n_out), np.zeros(n_out)]
-        result = minimize(
-            _loss_and_gradient,
+        code_layer, alpha = len(self.hidden_layer_sizes), float(self.alpha)
+        train, held_out = standardised[:n_fit], standardised[n_fit:]
+
+        def validation_loss(params):
+            return _loss_and_gradient(params, held_out, sizes, code_layer, alpha)[0]
+
+        params, self.n_iter_, self.stop_reason_, self.validation_loss_ = minimize_lbfgs(
+            lambda params: _loss_and_gradient(params, train, sizes, code_layer, alpha),
             np.concatenate(initial),
-            args=(standardised, sizes, len(self.hidden_layer_sizes), float(self.alpha)),
-            jac=True,
-            method="L-BFGS-B",
-            options={"maxiter": self.max_iter, "gtol": self.tol},
+            self.max_iter,
+            self.tol,
+            validation_loss if self.early_stopping else None,
+            self.n_iter_no_change,
+            self.validation_tol,
         )
-        if result.nit >= self.max_iter:
-            warnings.warn(
-                f"AutoEncoder did not converge in max_iter={self.max_iter} iterations",
-                ConvergenceWarning,
-                stacklevel=2,
-            )
-        weights, biases = _unpack(result.x, sizes)
+        self.converged_ = self.stop_reason_ in CONVERGED
+        warn_unless_converged(self, self.stop_reason_, self.max_iter)
+        weights, biases = _unpack(params, sizes)
         self.coefs_ = [W.copy() for W in weights]
         self.intercepts_ = [b.copy() for b in biases]
-        self.loss_ = float(result.fun)
-        self.n_iter_ = max(int(result.nit), 1)
+        self.loss_ = float(_loss_and_gradient(params, train, sizes, code_layer, alpha)[0])
         return self
 
     @property

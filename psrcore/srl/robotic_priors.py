@@ -21,12 +21,17 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.optimize import minimize
 from sklearn.base import BaseEstimator, ClassNamePrefixFeaturesOutMixin, TransformerMixin
 from sklearn.cluster import KMeans
-from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from psrcore.srl._fit import (
+    CONVERGED,
+    check_early_stopping,
+    minimize_lbfgs,
+    validation_rows,
+    warn_unless_converged,
+)
 from psrcore.utils.random import check_random_state, sklearn_random_state
 from psrcore.utils.validation import check_int, check_real
 
@@ -165,6 +170,17 @@ class RoboticPriors(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstim
         Maximum L-BFGS-B iterations (>= 1).
     tol : float, default=1e-6
         Projected-gradient tolerance of L-BFGS-B (> 0).
+    early_stopping : bool, default=False
+        Hold out the last ``validation_fraction`` of the rows (a contiguous tail, its own
+        transitions and pairs) and stop once the weighted priors there have not improved by a
+        relative ``validation_tol`` for ``n_iter_no_change`` iterations; the ``W`` of the best
+        validation loss is kept.
+    validation_fraction : float, default=0.1
+        In (0, 1); used with ``early_stopping``.
+    n_iter_no_change : int, default=10
+        >= 1; used with ``early_stopping``.
+    validation_tol : float, default=1e-4
+        >= 0; used with ``early_stopping``.
     random_state : None, int or numpy.random.Generator, default=0
         Seed of the initial W, the pairs and k-means
         (:func:`psrcore.utils.random.check_random_state`).
@@ -181,6 +197,14 @@ class RoboticPriors(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstim
     n_pairs_ : dict
         Transitions and pairs used: "transitions", "same_action", "causality", "variation".
     n_iter_ : int
+    validation_loss_ : float or None
+        Best validation loss (``early_stopping``), else None.
+    stop_reason_ : str
+        Why the fit ended: ``"tolerance"``, ``"validation"``, ``"max_iter"`` or ``"failed"``
+        (:mod:`psrcore.srl._fit`).
+    converged_ : bool
+        ``stop_reason_`` is ``"tolerance"`` or ``"validation"``; otherwise a
+        ``ConvergenceWarning`` was issued.
     n_features_in_ : int
 
     See Also
@@ -218,6 +242,10 @@ class RoboticPriors(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstim
         alpha=1e-3,
         max_iter=500,
         tol=1e-6,
+        early_stopping=False,
+        validation_fraction=0.1,
+        n_iter_no_change=10,
+        validation_tol=1e-4,
         random_state=0,
     ):
         self.n_components = n_components
@@ -231,6 +259,10 @@ class RoboticPriors(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstim
         self.alpha = alpha
         self.max_iter = max_iter
         self.tol = tol
+        self.early_stopping = early_stopping
+        self.validation_fraction = validation_fraction
+        self.n_iter_no_change = n_iter_no_change
+        self.validation_tol = validation_tol
         self.random_state = random_state
 
     def _check_params(self, n_samples):
@@ -249,6 +281,7 @@ class RoboticPriors(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstim
         check_real("alpha", self.alpha, 0.0)
         check_int("max_iter", self.max_iter, 1)
         check_real("tol", self.tol, 0.0, low_inclusive=False)
+        check_early_stopping(self)
 
     def _action_labels(self, actions, n_samples):
         """One integer label per row: exact equality, or k-means clusters of the actions."""
@@ -284,17 +317,17 @@ class RoboticPriors(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstim
             raise ValueError(f"{name} must be finite (found NaN or inf)")
         return array
 
-    def _make_problem(self, X, actions=None, rewards=None, episode_starts=None):
-        """Standardise ``X``, form transitions and pairs, and return the objective."""
-        n_samples = len(X)
-        labels = self._action_labels(actions, n_samples)
-        rewards = self._per_row(rewards, "rewards", n_samples, "biuf")
-        starts = self._per_row(episode_starts, "episode_starts", n_samples, "biu")
+    def _make_problem(self, Z, labels, rewards, starts, rng, weights=None):
+        """Transitions and pairs of the standardised rows ``Z``: the objective, the pair counts.
+
+        ``weights`` None: the priors' weights from the parameters (``variation_weight="auto"``
+        resolved on these pairs).
+        """
+        n_samples = len(Z)
         # transition t -> t + 1 within an episode, caused by actions[t + 1]
         begin = np.arange(n_samples - 1)
         if starts is not None:
             begin = begin[~starts[1:].astype(bool)]
-        rng = check_random_state(self.random_state)
         first, second = _same_label_pairs(labels[begin + 1], self.n_pairs, rng)
         differ = np.zeros(len(first), bool)
         if rewards is not None:
@@ -307,31 +340,22 @@ class RoboticPriors(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstim
         A_i, A_j = _selector(first, n_transitions), _selector(second, n_transitions)
         B = (A_i - A_j) @ _selector(begin, n_samples)
         V = _selector(variation_a, n_samples) - _selector(variation_b, n_samples)
-        weights = {prior: float(getattr(self, f"{prior}_weight")) for prior in PRIORS[:4]}
-        variation = self.variation_weight
-        if variation == "auto":
-            variation = 1.0 if not differ.any() else 0.0
-        weights["variation"] = float(variation)
-        self.mean_ = X.mean(axis=0)
-        std = X.std(axis=0)
-        self._scale = np.where(std > 1e-12 * np.maximum(1.0, np.abs(self.mean_)), std, 1.0)
-        self.n_pairs_ = {
+        if weights is None:
+            weights = {prior: float(getattr(self, f"{prior}_weight")) for prior in PRIORS[:4]}
+            variation = self.variation_weight
+            if variation == "auto":
+                variation = 1.0 if not differ.any() else 0.0
+            weights["variation"] = float(variation)
+        counts = {
             "transitions": n_transitions,
             "same_action": len(first),
             "causality": int(differ.sum()),
             "variation": len(variation_a) if weights["variation"] > 0 else 0,
         }
-        return _PriorProblem(
-            (X - self.mean_) / self._scale,
-            D,
-            A_i,
-            A_j,
-            B,
-            B[np.flatnonzero(differ)],
-            V,
-            weights,
-            float(self.alpha),
+        problem = _PriorProblem(
+            Z, D, A_i, A_j, B, B[np.flatnonzero(differ)], V, weights, float(self.alpha)
         )
+        return problem, counts
 
     def fit(self, X, y=None, *, actions=None, rewards=None, episode_starts=None):
         """Learn ``W`` from consecutive observations.
@@ -355,7 +379,23 @@ class RoboticPriors(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstim
         """
         X = validate_data(self, X, dtype=np.float64, ensure_min_samples=2)
         self._check_params(len(X))
-        problem = self._make_problem(X, actions, rewards, episode_starts)
+        n_samples = len(X)
+        labels = self._action_labels(actions, n_samples)
+        rewards = self._per_row(rewards, "rewards", n_samples, "biuf")
+        starts = self._per_row(episode_starts, "episode_starts", n_samples, "biu")
+        n_fit = n_samples
+        if self.early_stopping:
+            n_fit = validation_rows(n_samples, self.validation_fraction)
+        self.mean_ = X[:n_fit].mean(axis=0)
+        std = X[:n_fit].std(axis=0)
+        self._scale = np.where(std > 1e-12 * np.maximum(1.0, np.abs(self.mean_)), std, 1.0)
+        Z = (X - self.mean_) / self._scale
+        parts = [
+            (Z[rows], labels[rows], *(None if a is None else a[rows] for a in (rewards, starts)))
+            for rows in (slice(0, n_fit), slice(n_fit, n_samples))
+        ]
+        rng = check_random_state(self.random_state)
+        problem, self.n_pairs_ = self._make_problem(*parts[0], rng)
         if self.n_pairs_["same_action"] == 0:
             warnings.warn(
                 "RoboticPriors found no same-action pairs of transitions: proportionality,"
@@ -363,26 +403,33 @@ class RoboticPriors(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstim
                 UserWarning,
                 stacklevel=2,
             )
+        validation_loss = None
+        if self.early_stopping:
+            # transitions within the held-out tail only, with the training's weights
+            held_out, _ = self._make_problem(
+                *parts[1], check_random_state(self.random_state, 3), problem.weights
+            )
+
+            def validation_loss(w_flat):
+                return held_out.loss_and_gradient(w_flat)[0]
+
         rng = check_random_state(self.random_state, 1)
         initial = rng.normal(size=(self.n_components, X.shape[1])) / np.sqrt(X.shape[1])
-        result = minimize(
+        w_flat, self.n_iter_, self.stop_reason_, self.validation_loss_ = minimize_lbfgs(
             problem.loss_and_gradient,
             initial.ravel(),
-            jac=True,
-            method="L-BFGS-B",
-            options={"maxiter": self.max_iter, "gtol": self.tol},
+            self.max_iter,
+            self.tol,
+            validation_loss,
+            self.n_iter_no_change,
+            self.validation_tol,
         )
-        if result.nit >= self.max_iter:
-            warnings.warn(
-                f"RoboticPriors did not converge in max_iter={self.max_iter} iterations",
-                ConvergenceWarning,
-                stacklevel=2,
-            )
-        W = result.x.reshape(self.n_components, X.shape[1])
+        self.converged_ = self.stop_reason_ in CONVERGED
+        warn_unless_converged(self, self.stop_reason_, self.max_iter)
+        W = w_flat.reshape(self.n_components, X.shape[1])
         self.components_ = W / self._scale
-        self.loss_ = float(result.fun)
+        self.loss_ = problem.loss_and_gradient(w_flat)[0]
         self.loss_terms_ = {key: float(value) for key, value in problem.terms(W)[0].items()}
-        self.n_iter_ = max(int(result.nit), 1)
         return self
 
     @property
