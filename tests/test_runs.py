@@ -171,3 +171,12 @@ def test_progress_goes_to_the_job_log_in_few_lines(tmp_path):
     lines = [line for line in (tmp_path / "job.log").read_text().splitlines() if "trials" in line]
     assert 2 <= len(lines) <= 3  # the start, the end (and its close)
     assert "trials: 100%|" in lines[-1] and "100/100" in lines[-1]
+
+
+def test_a_job_without_recorded_provenance_counts_as_changed(tmp_path):
+    run = _point(tmp_path, "a", 3)
+    saved = json.loads(Path(run["params"]).read_text())
+    del saved["provenance"]  # a params.json of the code before provenance was recorded
+    Path(run["params"]).write_text(json.dumps(saved))
+    index = run_index([run], {"python": "3", "versions": {}})
+    assert index["code_changed"].tolist() == [True] and index["git_commit"].tolist() == ["unknown"]

@@ -222,7 +222,8 @@ def run_index(runs, build, root=SOURCE_ROOT):
     root : path, default the folder holding psrcore
         The current tree: a row's ``code_changed`` is True when a source file its job
         imported (its ``provenance``: ``params.json`` of a point, the JSON of a benchmark)
-        differs there now; ``changed_sources`` names them.
+        differs there now; ``changed_sources`` names them. A job that recorded no
+        provenance (written by older code) counts as changed.
 
     Returns
     -------
@@ -245,7 +246,7 @@ def run_index(runs, build, root=SOURCE_ROOT):
             row["threads"] = run["threads"]
             row["run_dir"] = str(Path(run["json"]).parent)
         row.update(read_benchmark(run["benchmark"]))
-        row.update(_provenance_columns(recorded["provenance"], root))
+        row.update(_provenance_columns(recorded.get("provenance"), root))
         row["python"] = build["python"]
         row.update({f"version_{name}": v for name, v in build["versions"].items()})
         rows.append(row)
@@ -264,6 +265,14 @@ def run_index(runs, build, root=SOURCE_ROOT):
 
 
 def _provenance_columns(provenance, root):
+    if provenance is None:  # written before jobs recorded their code: it cannot be current
+        return {
+            "git_commit": "unknown",
+            "git_dirty": None,
+            "source_hash": None,
+            "code_changed": True,
+            "changed_sources": "(not recorded)",
+        }
     changed = changed_sources(provenance, root)
     return {
         "git_commit": provenance["git_commit"],
