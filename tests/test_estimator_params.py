@@ -27,6 +27,10 @@ def _gaussian():
     )
 
 
+def _continuous(n_steps):
+    return np.random.default_rng(2).normal(size=(n_steps, 2))
+
+
 def _strings():
     return np.random.default_rng(0).integers(0, 3, size=(12, 4))
 
@@ -34,8 +38,16 @@ def _strings():
 # (estimator, data for fit, what its fitted result is compared by)
 ESTIMATORS = {
     "tpsr": (
-        lambda **kw: TPSR(rank=3, window=2, n_centers=20, features="string", n_symbols=3, **kw),
-        lambda: [Trajectory(_pomdp().actions, np.random.default_rng(2).normal(size=(600, 2)))],
+        lambda **kw: TPSR(
+            rank=2,
+            window=2,
+            n_centers=8,
+            features="string",
+            n_symbols=3,
+            subsequence_length=2,
+            **kw,
+        ),  # fmt: skip
+        lambda: [Trajectory(_pomdp().actions[:150], _continuous(150))],
         lambda m: m.b_star_,
     ),
     "tpsr_rbf": (

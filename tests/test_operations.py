@@ -215,17 +215,10 @@ def test_a_stale_lock_is_removed_and_a_live_one_left_alone(tmp_path):
     assert (locks / "0.output.lock").exists()
 
 
-def test_plain_snakemake_in_the_repository_uses_the_default_profile():
+def test_the_default_profile_is_where_snakemake_looks_for_it():
+    """Snakemake's default workflow profile is profiles/default beside the Snakefile; the
+    lint test (tests/test_lint.py) sees plain snakemake in the repository take it."""
     assert (REPO / "profiles" / "default").resolve() == REPO / "workflow" / "profiles" / "default"
-    result = subprocess.run(
-        [sys.executable, "-m", "snakemake", "--list-target-rules"],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert result.returncode == 0, result.stderr[-3000:]
-    assert "Using workflow specific profile profiles/default" in result.stdout + result.stderr
 
 
 def _report_calls(text):
