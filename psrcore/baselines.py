@@ -129,7 +129,14 @@ class _Regressor(SequenceModel, RegressorMixin, BaseEstimator):
         return _EMPTY_STATE.copy()
 
     def filter_predictors(
-        self, trajectory, predictors, *, state=None, on_invalid="raise", return_restarts=False
+        self,
+        trajectory,
+        predictors,
+        *,
+        state=None,
+        on_invalid="raise",
+        return_restarts=False,
+        return_states=False,
     ):
         """Predictions of every step at once: one regression of the actions (no history).
 
@@ -147,7 +154,8 @@ class _Regressor(SequenceModel, RegressorMixin, BaseEstimator):
         if not unseen.all():
             seen = self._regress(self._inputs(actions[~unseen]))
             predictions[~unseen] = seen.reshape(len(seen), -1)
-        result = ({name: predictions for name in predictors}, self.initial_state())
+        states = np.empty((len(trajectory), 0)) if return_states else self.initial_state()
+        result = ({name: predictions for name in predictors}, states)
         return (*result, unseen) if return_restarts else result
 
     def predict_sequence(self, state, actions):
@@ -218,6 +226,8 @@ class KernelRegression(_Regressor):
         """Kernel-weighted average of the training outputs, shape (n_samples[, n_outputs])."""
         check_is_fitted(self, "X_train_")
         X = validate_data(self, X, dtype=np.float64, reset=False)
+        # each distinct input once: one-hot (discrete) actions repeat on every step
+        X, inverse = np.unique(X, axis=0, return_inverse=True)
         chunk = max(1, _CHUNK_ELEMENTS // len(self.X_train_))
         predictions = np.empty((len(X), self.y_train_.shape[1]))
         for start in range(0, len(X), chunk):
@@ -226,7 +236,7 @@ class KernelRegression(_Regressor):
             weights = np.exp(squared * (-0.5 / self.bandwidth_**2))
             weights /= weights.sum(axis=1, keepdims=True)
             predictions[start : start + chunk] = weights @ self.y_train_
-        return self._output(predictions)
+        return self._output(predictions[inverse.ravel()])
 
 
 class NearestNeighbor(_Regressor):
@@ -247,5 +257,6 @@ class NearestNeighbor(_Regressor):
         """Output of the nearest training input (Euclidean), shape (n_samples[, n_outputs])."""
         check_is_fitted(self, "X_train_")
         X = validate_data(self, X, dtype=np.float64, reset=False)
-        nearest = pairwise_distances_argmin(X, self.X_train_)
+        X, inverse = np.unique(X, axis=0, return_inverse=True)  # each distinct input once
+        nearest = pairwise_distances_argmin(X, self.X_train_)[inverse.ravel()]
         return self._output(self.y_train_[nearest])

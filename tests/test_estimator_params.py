@@ -7,7 +7,7 @@ from pomdp import RandomPOMDP
 
 from psrcore.baselines import KernelRegression, NearestNeighbor
 from psrcore.data import Trajectory
-from psrcore.features import RBFFeatures, StringKernelFeatures, Symbolizer
+from psrcore.features import IndicatorFeatures, RBFFeatures, StringKernelFeatures, Symbolizer
 from psrcore.hsepsr import HSEPSR
 from psrcore.metrics import knn_mse, nieqa
 from psrcore.srl import AutoEncoder, RoboticPriors
@@ -75,6 +75,7 @@ ESTIMATORS = {
     "symbolizer": (lambda **kw: Symbolizer(n_symbols=3, **kw), lambda: [_X], lambda m: m.labels_),
     "rbf_features": (RBFFeatures, lambda: [_X], lambda m: m.bandwidth_),
     "string_features": (StringKernelFeatures, lambda: [_strings()], lambda m: m.n_features_in_),
+    "indicator_features": (IndicatorFeatures, lambda: [_strings()], lambda m: m.centers_),
 }
 PARAMETERS = [
     (name, parameter)

@@ -93,6 +93,12 @@ class Experiment:
         Name of the validation metric that picks tuned values (None: nothing tuned).
     tunables : tuple of Tunable
     paper_rules : tuple of PaperRule
+    allow_unscored : bool
+        A sweep point whose every candidate fails on validation chooses nothing (its test
+        run reports why) instead of stopping the selection (:func:`psrcore.selection.select`).
+    inner_axes : tuple of str
+        Columns a point's job loops over inside (its tables hold them, e.g. the training
+        sizes of ``compare``); the selection chooses per value of them too.
     """
 
     name: str
@@ -104,6 +110,8 @@ class Experiment:
     selection_metric: str | None = None
     tunables: tuple = ()
     paper_rules: tuple = ()
+    allow_unscored: bool = False
+    inner_axes: tuple = ()
 
     def metric(self, name):
         """The :class:`Metric` called ``name``."""
