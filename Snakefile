@@ -15,12 +15,16 @@ validate(config, "workflow/schemas/config.schema.yaml")
 report: "workflow/report/workflow.rst"
 
 
+include: "workflow/rules/resume.smk"
 include: "workflow/rules/common.smk"
+include: "workflow/rules/cluster.smk"
 
 
 # every experiment is a plug-in: workflow/rules/<name>.smk registers its declaration
 INFRASTRUCTURE = (
+    "resume",
     "common",
+    "cluster",
     "selection_common",
     "selection",
     "bench",
@@ -41,8 +45,12 @@ include: "workflow/rules/review.smk"
 
 
 rule all:
+    """Every experiment's tables and figures, the benchmarks and the run index."""
     default_target: True
     input:
         [target for entry in EXPERIMENTS.values() for target in entry["targets"]],
         BENCH_TARGETS,
         review_targets(),
+
+
+check_resource_keys(rule.name for rule in workflow.rules)

@@ -1,9 +1,12 @@
 """Sweep review on the tiny run: run index, report in Chromium, notebooks, cluster executor."""
 
 import json
+import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import nbformat
@@ -26,6 +29,8 @@ def _comparable(table):
     if "experiment" in table:
         table = table[table["experiment"] != "bench"]
     timed = [c for c in table.columns if c in TIMING or "time" in c or c == "meets_target"]
+    # the commit and dirty flag describe the checkout, which may move between two test runs
+    timed += [c for c in ("git_commit", "git_dirty") if c in table.columns]
     return table.drop(columns=timed).reset_index(drop=True)
 
 
@@ -37,9 +42,10 @@ def _tables(workdir):
 def test_run_index_has_one_row_per_job_and_every_metric(tiny_run):
     tables = tiny_run / "results" / "tables"
     index = pd.read_parquet(tables / "runs.parquet")
-    pd.testing.assert_frame_equal(
-        _comparable(index), _comparable(pd.read_csv(tables / "runs.csv")), check_dtype=False
-    )
+    parquet, csv = _comparable(index), _comparable(pd.read_csv(tables / "runs.csv"))
+    missing = parquet.isna()  # None in parquet, NaN in CSV
+    assert (missing == csv.isna()).all().all()
+    pd.testing.assert_frame_equal(parquet.mask(missing), csv.mask(missing), check_dtype=False)
     assert index.groupby("experiment").size().to_dict() == JOBS
     described = json.loads((tables / "runs.json").read_text())["experiments"]
     for experiment, spec in described.items():
@@ -55,12 +61,19 @@ def test_run_index_has_one_row_per_job_and_every_metric(tiny_run):
     ]
     assert (arcube.query("method == 'greedy_mi'")["recognition_rate"] == 1.0).all()
     assert set(index.query("experiment == 'inhand'")["method"]) == {"rbf", "string"}
-    assert (index["git_commit"] == "unknown").all()  # the temporary directory is no git repo
+    # each job's provenance: the tree its psrcore was imported from (this checkout), not the
+    # temporary workflow copy; nothing changed between the jobs and the index
+    from psrcore.utils import build_info
+
+    assert (index["git_commit"] == build_info(REPO)["git_commit"]).all()
+    assert not index["code_changed"].any() and index["source_hash"].str.len().eq(16).all()
     assert (index["version_numpy"] == __import__("numpy").__version__).all()
     for run in index.query("experiment != 'bench'").itertuples():
         params = json.loads((tiny_run / run.run_dir / "params.json").read_text())
         # every point rule declares one thread
         assert params["threads"] == run.threads == 1 and "point" in params["params"]
+        sources = params["provenance"]["sources"]
+        assert f"psrcore/experiments/{run.experiment}.py" in sources, run.run_dir
     inhand = json.loads(
         (
             tiny_run / index.query("experiment == 'inhand'")["run_dir"].iloc[0] / "params.json"
@@ -78,14 +91,9 @@ def test_long_loops_log_progress(tiny_run):
     assert "trials: 100%|" in arcube
     inhand = next((logs / "inhand_point").rglob("*.log")).read_text()
     assert "closed-loop steps: " in inhand and "100%|" in inhand
-
-
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
-def test_notebook_is_stored_without_outputs(path):
-    notebook = nbformat.read(path, as_version=4)
-    for cell in notebook.cells:
-        if cell.cell_type == "code":
-            assert cell.outputs == [] and cell.execution_count is None, path.name
+    for rule, label in (("srl_point", "srl "), ("wam_point", "start points: ")):
+        texts = [path.read_text() for path in (logs / rule).rglob("*.log")]
+        assert texts and all(label in t and "100%|" in t for t in texts), rule
 
 
 def test_every_experiment_has_a_review_notebook(tiny_run):
@@ -95,13 +103,35 @@ def test_every_experiment_has_a_review_notebook(tiny_run):
     assert set(described["experiments"]) - {"bench"} <= names
 
 
+def test_results_readme_lists_every_output(tiny_run):
+    import fnmatch
+    import re
+
+    rows = (REPO / "results" / "README.md").read_text().splitlines()
+    patterns = [
+        p
+        for row in rows
+        if row.startswith("| `")
+        for p in re.findall(r"`([^`]+)`", row.split(" | ")[0])
+    ]
+    results = tiny_run / "results"
+    files = [p.relative_to(results).as_posix() for p in results.rglob("*") if p.is_file()]
+    assert len(files) > 200
+    unlisted = [f for f in files if not any(fnmatch.fnmatchcase(f, p) for p in patterns)]
+    assert unlisted == []
+
+
 @pytest.mark.notebooks
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
-def test_notebook_executes_on_the_tiny_results(tiny_run, path):
+def test_notebook_executes_on_the_tiny_results(tiny_run, path, tmp_path, monkeypatch):
+    """From a folder with no results/ above it: the notebook finds them through $PSR_RESULTS."""
     from nbclient import NotebookClient
 
-    folder = tiny_run / "workflow" / "notebooks"
-    notebook = nbformat.read(folder / path.name, as_version=4)
+    folder = tmp_path / "review"
+    folder.mkdir()
+    assert not [p for p in folder.parents if (p / "results").is_dir()]
+    monkeypatch.setenv("PSR_RESULTS", str(tiny_run / "results"))
+    notebook = nbformat.read(REPO / "workflow" / "notebooks" / path.name, as_version=4)
     NotebookClient(
         notebook, timeout=300, kernel_name="python3", resources={"metadata": {"path": folder}}
     ).execute()  # raises CellExecutionError on the first failing cell
@@ -150,11 +180,8 @@ def test_report_opens_in_headless_chromium_with_every_figure(tiny_run):
         assert figure in dom
 
 
-@pytest.mark.cluster
-def test_cluster_generic_executor_gives_the_local_tables(tiny_run, tmp_path):
-    workdir = make_workdir(tmp_path / "cluster", TINY)
-    # CI time: reuse the local run's Drake traces and benchmark timings (inputs, not tables);
-    # every sweep point, table, figure and run-index job goes through the fake scheduler
+def _reuse_inputs(tiny_run, workdir):
+    """CI time: the tiny run's Drake traces and benchmark results (inputs, not tables)."""
     results = tiny_run / "results"
     for experiment in ("inhand", "wam"):
         data = workdir / "results" / experiment / "data"
@@ -163,6 +190,45 @@ def test_cluster_generic_executor_gives_the_local_tables(tiny_run, tmp_path):
     (workdir / "results" / "benchmarks").mkdir()
     for timing in (results / "benchmarks").glob("bench_*.tsv"):
         shutil.copy2(timing, workdir / "results" / "benchmarks")
+
+
+def test_a_killed_run_resumes_to_the_tables_of_an_uninterrupted_one(tiny_run, tmp_path):
+    """SIGKILL to `make run` in the middle of a job, then `make run` again."""
+    workdir = make_workdir(tmp_path / "killed", TINY)
+    shutil.copy(REPO / "Makefile", workdir)
+    _reuse_inputs(tiny_run, workdir)
+    venv = Path(sys.executable).parent.parent  # the tests' environment, not a new .venv
+    make = ["make", "-C", str(workdir), "-o", str(venv / ".installed"), f"VENV={venv}", "run"]
+    first = subprocess.Popen(
+        make, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
+    running = workdir / ".snakemake" / "incomplete"  # a marker per output of a running job
+    finished = workdir / "results" / "inhand" / "validation"
+    deadline = time.monotonic() + 1200  # a guard against a hung run, not a measurement
+    while not (list(finished.rglob("scores.csv")) and any(running.glob("*"))):
+        assert first.poll() is None, "the run ended before it could be killed"
+        assert time.monotonic() < deadline
+        time.sleep(0.1)
+    os.killpg(first.pid, signal.SIGKILL)  # make, snakemake and the running jobs
+    first.wait()
+    assert (workdir / ".snakemake" / "locks").is_dir()  # what the killed run left
+    second = subprocess.run(make, capture_output=True, text=True, timeout=1800)
+    assert second.returncode == 0, second.stderr[-3000:]
+    notes = [line for line in second.stderr.splitlines() if line.startswith("psr-workbench:")]
+    assert len(notes) == 1 and "removed: left by a killed run" in notes[0]
+    uninterrupted, resumed = _tables(tiny_run), _tables(workdir)
+    assert sorted(uninterrupted) == sorted(resumed)
+    for name in uninterrupted:
+        pd.testing.assert_frame_equal(uninterrupted[name], resumed[name], obj=name)
+    assert not list((workdir / "results").rglob("*.tmp*"))
+    assert not (workdir / ".snakemake" / "locks").exists()
+
+
+@pytest.mark.cluster
+def test_cluster_generic_executor_gives_the_local_tables(tiny_run, tmp_path):
+    workdir = make_workdir(tmp_path / "cluster", TINY)
+    # every sweep point, table, figure and run-index job goes through the fake scheduler
+    _reuse_inputs(tiny_run, workdir)
     fake = REPO / "tests" / "fake_cluster"
     state = tmp_path / "jobs"
     result = run_snakemake(
@@ -184,27 +250,18 @@ def test_cluster_generic_executor_gives_the_local_tables(tiny_run, tmp_path):
     )
     assert result.returncode == 0, result.stderr[-3000:]
     submitted = list(state.glob("*.exit"))
-    assert len(submitted) >= JOBS["arcube"] + JOBS["inhand"] + 3  # points, index, tables
+    assert len(submitted) >= JOBS["arcube"] + JOBS["inhand"]  # every point is a cluster job
     assert all(p.read_text().strip() == "0" for p in submitted)
+    properties = [line for p in state.glob("*.sh") for line in p.read_text().splitlines()]
+    rules = {
+        json.loads(line.split("=", 1)[1])["rule"]
+        for line in properties
+        if line.startswith("# properties =")
+    }
+    assert {"arcube_trials", "inhand_point", "wam_point", "srl_point"} <= rules
+    # tables, figures, selection and the run index are localrules: run by Snakemake itself
+    assert not rules & {"inhand_tables", "select", "review_runs", "srl_figure", "wam_fig3a"}
     local, cluster = _tables(tiny_run), _tables(workdir)
     assert sorted(local) == sorted(cluster)
     for name in local:
         pd.testing.assert_frame_equal(local[name], cluster[name], obj=name)
-
-
-def test_profiles_take_resources_from_config(tmp_path):
-    import yaml
-
-    slurm = yaml.safe_load((REPO / "workflow" / "profiles" / "slurm" / "config.yaml").read_text())
-    assert slurm["executor"] == "slurm"
-    workdir = make_workdir(tmp_path / "dry", TINY)
-    result = run_snakemake(
-        workdir,
-        "--workflow-profile",
-        str(REPO / "workflow" / "profiles" / "default"),
-        "--dry-run",
-        "--printshellcmds",
-    )
-    assert result.returncode == 0, result.stderr[-3000:]
-    assert "cpus_per_task=1" in result.stdout and "mem_mb=2000" in result.stdout
-    assert Path(workdir / "results").exists() is False

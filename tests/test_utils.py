@@ -55,6 +55,26 @@ def test_atomic_path_replaces_on_success(tmp_path):
     assert [p.name for p in target.parent.iterdir()] == ["out.png"]
 
 
+@pytest.mark.parametrize("umask", [0o022, 0o002])
+def test_outputs_get_the_permissions_of_the_umask(tmp_path, umask):
+    import os
+
+    previous = os.umask(umask)
+    try:
+        (tmp_path / "plain.txt").write_text("x")  # what open(path, "w") gives: the truth
+        write_table(pd.DataFrame({"a": [1]}), tmp_path / "t.csv", tmp_path / "t.md")
+        save_npz(tmp_path / "a.npz", {"a": np.arange(3)})
+        with atomic_path(tmp_path / "figure.png") as tmp:
+            tmp.unlink()  # a writer that replaces the file (matplotlib, pandas)
+            tmp.write_bytes(b"png")
+    finally:
+        os.umask(previous)
+    modes = {p.name: p.stat().st_mode & 0o777 for p in tmp_path.iterdir()}
+    assert modes.pop("plain.txt") == 0o666 & ~umask
+    written = ["t.csv", "t.md", "a.npz", "a.json", "figure.png"]
+    assert modes == dict.fromkeys(written, 0o666 & ~umask)
+
+
 def test_npz_round_trip_with_sidecar(tmp_path):
     path = tmp_path / "model.npz"
     arrays = {"B_ao": np.arange(12.0).reshape(3, 4), "labels": np.array([1, 2, 3])}
@@ -146,7 +166,32 @@ def test_group_intervals_by_hand():
     np.testing.assert_allclose(
         table.iloc[0, 2:].astype(float), [3, 2, 2 - half, 2 + half], rtol=1e-6
     )
-    np.testing.assert_allclose(table.iloc[1, 2:].astype(float), [1, 5, 5, 5])  # one value
+    # one value: no interval, not a zero-width one
+    np.testing.assert_allclose(table.iloc[1, 2:].astype(float), [1, 5, np.nan, np.nan])
+
+
+def test_mean_interval_of_a_count_stays_in_its_range():
+    from psrcore.utils.stats import mean_interval
+
+    # pushes per goal of 2 seeds, 1 and 20 (the t interval is 10.5 +- 120.7)
+    low, high = mean_interval([1.0, 20.0])
+    np.testing.assert_allclose([low, high], 10.5 + np.array([-1, 1]) * 12.706205 * 9.5)
+    assert mean_interval([1.0, 20.0], bounds=(0, 20)) == (0.0, 20.0)
+    assert mean_interval([10.0, 11.0, 12.0], bounds=(0, None)) == mean_interval([10, 11, 12])
+    assert mean_interval([4.0, 4.0, 4.0], bounds=(0, 10)) == (4.0, 4.0)  # no spread
+
+
+def test_wilson_interval_matches_the_formula_and_refuses_fractions():
+    from psrcore.utils.stats import wilson_interval
+
+    z = 1.959964  # Wilson (1927) by hand, 3 successes of 5
+    n, p = 5, 0.6
+    centre = (p + z**2 / (2 * n)) / (1 + z**2 / n)
+    half = z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / (1 + z**2 / n)
+    np.testing.assert_allclose(wilson_interval(3, 5), [centre - half, centre + half], rtol=1e-6)
+    assert wilson_interval(0, 1)[0] == 0.0 and np.isnan(wilson_interval(0, 0)).all()
+    with pytest.raises(ValueError, match="successes=2.5 must be an integer"):
+        wilson_interval(2.5, 5)
 
 
 def test_group_intervals_proportion_is_wilson():

@@ -1,5 +1,7 @@
 """The Snakemake workflow end to end on a tiny config in a temporary directory."""
 
+import os
+
 import pandas as pd
 import pytest
 import yaml
@@ -58,7 +60,12 @@ def test_all_targets_built(tiny_run):
     assert set(goals["goal_index"]) == {0, 1, 2, 3}
     assert set(goals.query("metric == 'success'")["value"]) <= {0, 1}
     scores = pd.read_csv(results / "tables" / "srl_scores.csv")
-    assert len(scores) == 2 * 6 * 4 and scores["value"].notna().all()  # data x methods x metrics
+    assert scores["value"].notna().all()
+    quality = scores[scores["metric"].isin(["knn_mse", "nieqa_local", "nieqa_global", "gtc"])]
+    assert len(quality) == 2 * 6 * 4  # data x methods x metrics
+    fits = scores[scores["metric"] == "fit_converged"]  # data x (auto-encoder, robotic priors)
+    assert len(fits) == 2 * 2 and set(fits["value"]) <= {0.0, 1.0}
+    assert "flag" in pd.read_csv(results / "tables" / "srl_table.csv")
     for _, rows in scores.query("metric == 'knn_mse'").groupby("data"):
         floor = rows.set_index("method")["value"]
         assert floor["ground_truth"] == floor.min()
@@ -74,6 +81,10 @@ def test_all_targets_built(tiny_run):
     bench = yaml.safe_load((results / "bench" / "arcube_planner.json").read_text())
     assert bench["max_abs_gain_difference_bits"] < 1e-9
     assert not list(results.rglob("*.tmp*"))
+    umask = os.umask(0o022)
+    os.umask(umask)
+    modes = {path.stat().st_mode & 0o777 for path in results.rglob("*") if path.is_file()}
+    assert modes == {0o666 & ~umask}  # readable by the group and others the umask allows
 
 
 @pytest.mark.parametrize(
@@ -155,6 +166,19 @@ def _with(path, value):
         (_with(["wam", "data", "test_seed"], 7), "wam test seeds [7, 8) overlap"),
         (_with(["srl", "eval_fraction"], 1.5), "['srl']['eval_fraction']"),
         (_with(["wam", "train_sizes"], [500]), "wam.train_sizes=500"),
+        (_with(["inhand", "world"], {"squeze_force": 3.0}), "'squeze_force' is not one of"),
+        (_with(["inhand", "world"], {"contact": {"pad_frction": 1}}), "'pad_frction' is not"),
+        (_with(["wam", "world"], {"plant": {"timestep": 0.01}}), "'timestep' is not one of"),
+        (
+            _with(
+                ["resources"],
+                {
+                    "default": {"mem_mb": 1, "runtime": 1},
+                    "inhand_pont": {"mem_mb": 1, "runtime": 1},
+                },
+            ),
+            "config key resources.inhand_pont is not a rule name",
+        ),
         (_with(["compare", "worlds"], ["tiger", "mars"]), "compare.worlds='mars' must be"),
         (_with(["compare", "models"], ["oracle"]), "compare.models='oracle' must be"),
         (_with(["compare", "tune", "rank"], [0]), "candidate 0 must be an integer >= 1"),

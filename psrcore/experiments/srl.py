@@ -14,13 +14,16 @@ Inputs are histories: the last ``window`` steps' actions (one-hot when discrete)
 observations, flattened, so that the baselines see what the PSR's features see.
 """
 
+import contextlib
 import logging
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 from sklearn.decomposition import PCA
 from sklearn.ensemble import RandomForestRegressor
+from sklearn.exceptions import ConvergenceWarning
 from sklearn.preprocessing import StandardScaler
 
 from psrcore.data import as_trajectory_list
@@ -34,6 +37,25 @@ from psrcore.utils.stats import group_intervals
 
 METHODS = ("ground_truth", "supervised", "psr", "pca", "autoencoder", "robotic_priors")
 METRICS = ("knn_mse", "nieqa_local", "nieqa_global", "gtc")
+# the baselines fitted by iterative optimisation: how each fit ended is a row of the scores
+FITTED = ("autoencoder", "robotic_priors")
+FIT_METRICS = ("fit_converged", "fit_iterations")
+# what they are given to converge at paper scale (5000 samples x 3079 arm features): a budget of
+# iterations L-BFGS-B does not reach, and early stopping on the last tenth of the fit samples
+BASELINE_FIT = {
+    "max_iter": 5000,
+    "early_stopping": True,
+    "validation_fraction": 0.1,
+    "n_iter_no_change": 20,
+    "validation_tol": 1e-4,
+}
+# the values each metric takes (KNN-MSE >= 0; NIEQA and GTC in [0, 1])
+METRIC_RANGES = {
+    "knn_mse": (0, None),
+    "nieqa_local": (0, 1),
+    "nieqa_global": (0, 1),
+    "gtc": (0, 1),
+}
 _ACTION_CLUSTERS = 16
 _LOG = logging.getLogger(__name__)
 DATA = ("inhand", "wam")
@@ -55,6 +77,16 @@ DECLARATION = Experiment(
         for method in METHODS
         if method != "ground_truth"
         for metric in METRICS
+    )
+    + tuple(
+        Metric(
+            f"{method}_fit_converged",
+            "scores.csv",
+            lower_is_better=False,
+            metric="fit_converged",
+            where=f"method == '{method}'",
+        )
+        for method in FITTED
     ),
 )
 
@@ -149,8 +181,9 @@ def split_episodes(trajectories, eval_fraction):
 
 
 def learned_representations(
-    fit, evaluate, n_components, random_state, psr_states=None, max_fit_samples=None
-):
+    fit, evaluate, n_components, random_state, psr_states=None, max_fit_samples=None,
+    progress=None,
+):  # fmt: skip
     """States of the ``evaluate`` samples from every method of :data:`METHODS`.
 
     Parameters
@@ -164,10 +197,15 @@ def learned_representations(
     max_fit_samples : int or None
         The baselines are fitted on at most the first this many ``fit`` samples (a prefix,
         so that the robotic priors keep their transitions); the PSR sees all of them.
+    progress : callable or None
+        Called with the method's name after each representation is computed.
 
     Returns
     -------
-    dict of str to ndarray of shape (n_eval_samples, n_dims)
+    states : dict of str to ndarray of shape (n_eval_samples, n_dims)
+    fits : pandas.DataFrame
+        :func:`fit_rows` of the auto-encoder and the robotic priors (fitted with
+        :data:`BASELINE_FIT`).
     """
     if psr_states is not None and max_fit_samples is not None:
         psr_states = (psr_states[0][:max_fit_samples], psr_states[1])
@@ -183,20 +221,51 @@ def learned_representations(
         "ground_truth": evaluate.ground_truth,
         "supervised": supervised.predict(X_eval).reshape(len(X_eval), -1),
     }
+    report = progress or (lambda method: None)
+    report("supervised")
     if psr_states is not None:
         states["psr"] = _at_most(psr_states[0], psr_states[1], n_components, random_state)
+        report("psr")
     states["pca"] = PCA(n_components, random_state=random_state).fit(X_fit).transform(X_eval)
-    autoencoder = AutoEncoder(n_components=n_components, random_state=random_state)
-    states["autoencoder"] = autoencoder.fit(X_fit).transform(X_eval)
+    report("pca")
+    autoencoder = AutoEncoder(n_components=n_components, random_state=random_state, **BASELINE_FIT)
+    with _convergence_recorded():
+        states["autoencoder"] = autoencoder.fit(X_fit).transform(X_eval)
+    report("autoencoder")
     # continuous actions (the arm's commands) are grouped into k-means clusters for the
     # priors' same-action pairs
     clusters = _ACTION_CLUSTERS if fit.actions.ndim > 1 else None
     priors = RoboticPriors(
-        n_components=n_components, n_action_clusters=clusters, random_state=random_state
-    )
-    priors.fit(X_fit, actions=fit.actions, episode_starts=fit.episode_starts)
+        n_components=n_components, n_action_clusters=clusters, random_state=random_state,
+        **BASELINE_FIT,
+    )  # fmt: skip
+    with _convergence_recorded():
+        priors.fit(X_fit, actions=fit.actions, episode_starts=fit.episode_starts)
     states["robotic_priors"] = priors.transform(X_eval)
-    return states
+    report("robotic_priors")
+    return states, fit_rows({"autoencoder": autoencoder, "robotic_priors": priors})
+
+
+@contextlib.contextmanager
+def _convergence_recorded():
+    """A baseline's ConvergenceWarning goes to the log: the scores table records the fit."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ConvergenceWarning)
+        yield
+    for warning in caught:
+        _LOG.warning("%s (flagged in the scores table)", warning.message)
+
+
+def fit_rows(fitted):
+    """Tidy rows (method, metric, value) of how each fit ended: :data:`FIT_METRICS`."""
+    rows = []
+    for method, estimator in fitted.items():
+        _LOG.info("%s: %s after %d iterations", method, estimator.stop_reason_, estimator.n_iter_)
+        rows += [
+            (method, "fit_converged", float(estimator.converged_)),
+            (method, "fit_iterations", float(estimator.n_iter_)),
+        ]
+    return pd.DataFrame(rows, columns=["method", "metric", "value"])
 
 
 def _at_most(fit_states, eval_states, n_components, random_state):
@@ -206,8 +275,11 @@ def _at_most(fit_states, eval_states, n_components, random_state):
     return PCA(n_components, random_state=random_state).fit(fit_states).transform(eval_states)
 
 
-def score_rows(states, ground_truth, k=5, n_neighbors=10, random_state=0):
-    """Tidy rows (method, metric, value) of :data:`METRICS` for every representation."""
+def score_rows(states, ground_truth, k=5, n_neighbors=10, random_state=0, progress=None):
+    """Tidy rows (method, metric, value) of :data:`METRICS` for every representation.
+
+    ``progress(method)`` is called after each representation is scored.
+    """
     rows = []
     for method, learned in states.items():
         quality = nieqa(learned, ground_truth, n_neighbors=n_neighbors, random_state=random_state)
@@ -218,17 +290,30 @@ def score_rows(states, ground_truth, k=5, n_neighbors=10, random_state=0):
             gtc(learned, ground_truth).mean,
         )
         rows.extend((method, metric, float(v)) for metric, v in zip(METRICS, values, strict=True))
+        if progress is not None:
+            progress(method)
     return pd.DataFrame(rows, columns=["method", "metric", "value"])
 
 
 def summarise_scores(tidy):
-    """Per data set, method and metric: mean and 95% CI over seeds, one column per metric."""
-    summary = group_intervals(tidy, ["data", "method", "metric"]).rename(
-        columns={"n": "seeds", "ci95_low": "low", "ci95_high": "high"}
-    )
+    """Per data set, method and metric: mean and 95% CI over seeds, one column per metric.
+
+    Each interval stays inside its metric's range (:data:`METRIC_RANGES`); one seed has none.
+    The table's ``flag`` column names a baseline whose fit did not converge in some seeds
+    (:func:`fit_rows`): its scores are those of an unfinished fit.
+    """
+    keys = ["data", "method", "metric"]
+    summary = pd.concat(
+        [
+            group_intervals(tidy[tidy["metric"] == metric], keys, bounds=METRIC_RANGES[metric])
+            for metric in METRICS
+            if (tidy["metric"] == metric).any()
+        ],
+        ignore_index=True,
+    ).rename(columns={"n": "seeds", "ci95_low": "low", "ci95_high": "high"})
     order = {method: index for index, method in enumerate(METHODS)}
     summary["cell"] = [
-        f"{m:.4g} [{lo:.4g}, {hi:.4g}]"
+        f"{m:.4g} [{lo:.4g}, {hi:.4g}]" if np.isfinite(lo) else f"{m:.4g} (one seed)"
         for m, lo, hi in summary[["mean", "low", "high"]].itertuples(index=False)
     ]
     table = summary.pivot_table(
@@ -236,7 +321,18 @@ def summarise_scores(tidy):
     ).reset_index()
     table["_order"] = table["method"].map(order)
     table = table.sort_values(["data", "_order"]).drop(columns="_order")
-    return summary.drop(columns="cell"), table[["data", "method", *METRICS]]
+    table["flag"] = [
+        _fit_flag(tidy, data, method) for data, method in table[["data", "method"]].values
+    ]
+    return summary.drop(columns="cell"), table[["data", "method", *METRICS, "flag"]]
+
+
+def _fit_flag(tidy, data, method):
+    """``"not converged in k of n seeds"`` for a baseline whose fit did not converge, else ""."""
+    rows = tidy[(tidy["data"] == data) & (tidy["method"] == method)]
+    converged = rows.loc[rows["metric"] == "fit_converged", "value"]
+    failed = int((converged == 0).sum())
+    return f"NOT CONVERGED in {failed} of {len(converged)} seeds" if failed else ""
 
 
 def plot_projections(panels, path):
@@ -291,24 +387,39 @@ def psr_filter(data, fit, settings, model, seed):
 
 
 def run_point(data, episodes, settings, model, seed, eval_fraction, k, n_neighbors,
-              max_fit_samples):  # fmt: skip
+              max_fit_samples, progress=None):  # fmt: skip
     """One data set and seed: PSR states and every baseline, scored (paper 002).
 
     The episodes are split by :func:`split_episodes`; the PSR (:func:`psr_filter`) and the
     baselines are fitted on the first part and scored on the rest. Returns ``(scores,
     states)``: tidy score rows (``experiment, method, data, seed, metric, value``) and the
-    states of the scored samples by method.
+    states of the scored samples by method; the scores include :func:`fit_rows` (how the
+    auto-encoder's and the robotic priors' fits ended). ``progress(done, total)`` is called
+    after the PSR, each representation and each representation's scores (``log_progress``).
     """
+    steps = iter(range(1, 2 * len(METHODS) + 2))  # the PSR, then fit and score each method
+
+    def report(stage):
+        _LOG.info("srl %s: %s done", data, stage)
+        if progress is not None:
+            progress(next(steps), 2 * len(METHODS) + 1)
+
     fit, evaluate = split_episodes(episodes, eval_fraction)
     _LOG.info("%s: %d episodes to fit on, %d to score on", data, len(fit), len(evaluate))
     filter_states, window, n_actions = psr_filter(data, fit, settings, model, seed)
     psr = tuple(aligned_states(filter_states, part, window) for part in (fit, evaluate))
+    report("PSR fit and filter")
     fit_inputs, eval_inputs = (history_inputs(p, window, n_actions) for p in (fit, evaluate))
-    states = learned_representations(
+    states, fits = learned_representations(
         fit_inputs, eval_inputs, settings["n_components"], seed, psr_states=psr,
-        max_fit_samples=max_fit_samples,
+        max_fit_samples=max_fit_samples, progress=report,
     )  # fmt: skip
-    scores = score_rows(states, eval_inputs.ground_truth, k, n_neighbors, seed)
+    report("ground truth")
+    scores = score_rows(
+        states, eval_inputs.ground_truth, k, n_neighbors, seed,
+        progress=lambda method: report(f"scores of {method}"),
+    )  # fmt: skip
+    scores = pd.concat([scores, fits], ignore_index=True)
     _LOG.info("scores:\n%s", scores)
     scores.insert(0, "experiment", DECLARATION.name)
     scores.insert(2, "data", data)

@@ -9,11 +9,13 @@ BENCH_TARGETS = [
 
 
 rule bench:
+    """Every performance benchmark (benchmarks/), JSON in results/bench/."""
     input:
         BENCH_TARGETS,
 
 
 rule bench_arcube:
+    """Benchmark: one greedy MI action selection against the plain loop."""
     output:
         "results/bench/arcube_planner.json",
     log:
@@ -25,20 +27,22 @@ rule bench_arcube:
     # all the cores: nothing else runs beside the timed code
     threads: workflow.cores
     resources:
-        **get_resources("bench"),
+        **get_resources("bench_arcube"),
     params:
-        n_objects=ARCUBE["bench"]["n_objects"],
-        beliefs=ARCUBE["bench"]["beliefs"],
-        reference_beliefs=ARCUBE["bench"]["reference_beliefs"],
-        detection_noise=ARCUBE["detection_noise"],
-    shell:
-        "python benchmarks/bench_arcube_planner.py --n-objects {params.n_objects}"
-        " --beliefs {params.beliefs} --reference-beliefs {params.reference_beliefs}"
-        " --detection-noise {params.detection_noise} --threads {threads}"
-        " --output {output} > {log} 2>&1"
+        benchmark=f"{workflow.basedir}/benchmarks/bench_arcube_planner.py",
+        options={
+            "--n-objects": ARCUBE["bench"]["n_objects"],
+            "--beliefs": ARCUBE["bench"]["beliefs"],
+            "--reference-beliefs": ARCUBE["bench"]["reference_beliefs"],
+            "--detection-noise": ARCUBE["detection_noise"],
+            "--threads": workflow.cores,
+        },
+    script:
+        "../scripts/bench.py"
 
 
 rule bench_tpsr:
+    """Benchmark: TPSR string-kernel features, fit and filter update."""
     output:
         "results/bench/tpsr.json",
     log:
@@ -50,12 +54,18 @@ rule bench_tpsr:
     # all the cores: nothing else runs beside the timed code
     threads: workflow.cores
     resources:
-        **get_resources("bench"),
-    shell:
-        "python benchmarks/bench_tpsr.py --threads {threads} --output {output} > {log} 2>&1"
+        **get_resources("bench_tpsr"),
+    params:
+        benchmark=f"{workflow.basedir}/benchmarks/bench_tpsr.py",
+        options={
+            "--threads": workflow.cores,
+        },
+    script:
+        "../scripts/bench.py"
 
 
 rule bench_inhand:
+    """Benchmark: seconds per push of the Drake in-hand world."""
     output:
         "results/bench/inhand.json",
     log:
@@ -67,15 +77,18 @@ rule bench_inhand:
     # one core for the simulation, as the target says; nothing else runs beside it
     threads: workflow.cores
     resources:
-        **get_resources("bench"),
+        **get_resources("bench_inhand"),
     params:
-        actions=INHAND["bench"]["actions"],
-    shell:
-        "python benchmarks/bench_inhand.py --n-actions {params.actions}"
-        " --output {output} > {log} 2>&1"
+        benchmark=f"{workflow.basedir}/benchmarks/bench_inhand.py",
+        options={
+            "--n-actions": INHAND["bench"]["actions"],
+        },
+    script:
+        "../scripts/bench.py"
 
 
 rule bench_hsepsr:
+    """Benchmark: HSE-PSR fit, filter steps and peak memory at scale."""
     output:
         "results/bench/hsepsr.json",
     log:
@@ -87,21 +100,24 @@ rule bench_hsepsr:
     # all the cores: nothing else runs beside the timed code
     threads: workflow.cores
     resources:
-        **get_resources("bench"),
+        **get_resources("bench_hsepsr"),
     params:
-        frames=WAM["bench"]["hsepsr_frames"],
-        small_frames=WAM["bench"]["hsepsr_small_frames"],
-        dense_frames=WAM["bench"]["hsepsr_dense_frames"],
-        rank=WAM["bench"]["hsepsr_rank"],
-        steps=WAM["bench"]["hsepsr_steps"],
-    shell:
-        "python benchmarks/bench_hsepsr.py --frames {params.frames}"
-        " --small-frames {params.small_frames} --dense-frames {params.dense_frames}"
-        " --rank {params.rank} --steps {params.steps} --dense-steps {params.steps}"
-        " --threads {threads} --output {output} > {log} 2>&1"
+        benchmark=f"{workflow.basedir}/benchmarks/bench_hsepsr.py",
+        options={
+            "--frames": WAM["bench"]["hsepsr_frames"],
+            "--small-frames": WAM["bench"]["hsepsr_small_frames"],
+            "--dense-frames": WAM["bench"]["hsepsr_dense_frames"],
+            "--rank": WAM["bench"]["hsepsr_rank"],
+            "--steps": WAM["bench"]["hsepsr_steps"],
+            "--dense-steps": WAM["bench"]["hsepsr_steps"],
+            "--threads": workflow.cores,
+        },
+    script:
+        "../scripts/bench.py"
 
 
 rule bench_wam:
+    """Benchmark: frames per second of the Drake arm and depth camera."""
     output:
         "results/bench/wam.json",
     log:
@@ -113,10 +129,12 @@ rule bench_wam:
     # one core for the simulation; nothing else runs beside it
     threads: workflow.cores
     resources:
-        **get_resources("bench"),
+        **get_resources("bench_wam"),
     params:
-        frames=WAM["bench"]["wam_frames"],
-        seed=WAM_DATA["seed"],
-    shell:
-        "python benchmarks/bench_wam.py --n-frames {params.frames} --seed {params.seed}"
-        " --output {output} > {log} 2>&1"
+        benchmark=f"{workflow.basedir}/benchmarks/bench_wam.py",
+        options={
+            "--n-frames": WAM["bench"]["wam_frames"],
+            "--seed": WAM_DATA["seed"],
+        },
+    script:
+        "../scripts/bench.py"

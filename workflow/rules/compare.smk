@@ -110,12 +110,20 @@ wildcard_constraints:
     model="|".join(COMPARE_DECLARATION.methods),
 
 
+# cheap jobs run on the submitting host, not as cluster jobs
+localrules:
+    compare_tables,
+    compare_figures,
+
+
 rule compare:
+    """Issue 15: every model on every world, the matrix, its summary and figures."""
     input:
         EXPERIMENTS["compare"]["targets"],
 
 
 rule compare_simulate:
+    """One classic POMDP data file: a domain sampled under the random policy."""
     output:
         data="results/compare/data/{world}/{split}~{index}.npz",
         sidecar="results/compare/data/{world}/{split}~{index}.json",
@@ -137,6 +145,7 @@ rule compare_simulate:
 
 
 rule compare_validate:
+    """One compare cell's TPSR rank candidates scored on validation."""
     input:
         # train and validation only: the test split never reaches selection
         unpack(
@@ -172,6 +181,7 @@ rule compare_validate:
 
 
 rule compare_point:
+    """One compare cell on test: every training size and seed, scored."""
     input:
         unpack(COMPARE_DATA),
         selection="results/tables/compare_selection.csv",
@@ -202,6 +212,7 @@ rule compare_point:
 
 
 rule compare_tables:
+    """The compare matrix with the reasons of cells that cannot run, summarised."""
     input:
         scores=point_files("compare", "scores.csv", COMPARE_SPACE),
     output:
@@ -233,6 +244,7 @@ rule compare_tables:
 
 
 rule compare_figures:
+    """The compare heatmap and learning curves."""
     input:
         summary="results/tables/compare_summary.csv",
     output:

@@ -27,18 +27,32 @@ SRL_FIGURE_STATES = point_files(
 )
 
 
+# cheap jobs run on the submitting host, not as cluster jobs
+localrules:
+    srl_tables,
+    srl_figure,
+
+
 rule srl:
+    """Paper 002: state-representation scores table and projections figure."""
     input:
         EXPERIMENTS["srl"]["targets"],
 
 
 rule srl_point:
+    """One srl data set and seed: PSR states and baselines, scored."""
     input:
         train=lambda wildcards: {"inhand": INHAND_TRAIN, "wam": WAM_TRAIN}[
             wildcards.data
         ],
     output:
-        scores=f"results/srl/{SRL_SPACE.wildcard_pattern}/scores.csv",
+        scores=report(
+            f"results/srl/{SRL_SPACE.wildcard_pattern}/scores.csv",
+            caption="../report/srl_point.rst",
+            category=SRL_CATEGORY,
+            subcategory="Sweep points",
+            labels=point_labels(SRL_SPACE),
+        ),
         states=f"results/srl/{SRL_SPACE.wildcard_pattern}/states.npz",
         sidecar=f"results/srl/{SRL_SPACE.wildcard_pattern}/states.json",
         params=f"results/srl/{SRL_SPACE.wildcard_pattern}/params.json",
@@ -64,6 +78,7 @@ rule srl_point:
 
 
 rule srl_tables:
+    """The srl table: every method x metric with 95% intervals over seeds."""
     input:
         scores=point_files("srl", "scores.csv", SRL_SPACE),
     output:
@@ -72,6 +87,7 @@ rule srl_tables:
             caption="../report/srl_tables.rst",
             category=SRL_CATEGORY,
             subcategory="Scores",
+            labels={**sweep_labels(SRL_SPACE), "table": "scores"},
         ),
         summary="results/tables/srl_summary.csv",
         table_csv="results/tables/srl_table.csv",
@@ -80,6 +96,7 @@ rule srl_tables:
             caption="../report/srl_tables.rst",
             category=SRL_CATEGORY,
             subcategory="Scores",
+            labels={**sweep_labels(SRL_SPACE), "table": "summary"},
         ),
     log:
         "results/logs/srl_tables.log",
@@ -94,6 +111,7 @@ rule srl_tables:
 
 
 rule srl_figure:
+    """2-D projections of every representation of each data set."""
     input:
         states=SRL_FIGURE_STATES,
     output:
@@ -102,6 +120,7 @@ rule srl_figure:
             caption="../report/srl_figure.rst",
             category=SRL_CATEGORY,
             subcategory="Projections",
+            labels=sweep_labels(SRL_SPACE, seed=SRL["seeds"][0]),
         ),
     log:
         "results/logs/srl_figure.log",

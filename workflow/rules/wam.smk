@@ -79,6 +79,11 @@ WAM_FIGURE_POINT = {
 }
 
 
+# report labels of the figures: the figure point, or the methods at its size and rank
+WAM_FIGURE_LABELS = sweep_labels(WAM_SPACE, **WAM_FIGURE_POINT)
+WAM_METHOD_LABELS = sweep_labels(
+    WAM_SPACE, train_size=WAM_FIGURES["train_size"], rank=WAM_FIGURES["rank"]
+)
 WAM_TRAIN = split_files("wam", "train", WAM_SPLITS["train"][1])
 register_experiment(
     WAM_DECLARATION,
@@ -108,12 +113,22 @@ wildcard_constraints:
     train_size=r"\d+",
 
 
+# cheap jobs run on the submitting host, not as cluster jobs
+localrules:
+    wam_tables,
+    wam_fig3a,
+    wam_fig4_fig5cd,
+    wam_fig5ab_fig6,
+
+
 rule wam:
+    """Paper 001: arm HSE-PSR tables, selection and Figs. 3A-6."""
     input:
         EXPERIMENTS["wam"]["targets"],
 
 
 rule wam_simulate:
+    """One arm data chunk: Drake motor babbling with depth images."""
     output:
         chunk="results/wam/data/{split}~{index}.npz",
         sidecar="results/wam/data/{split}~{index}.json",
@@ -136,6 +151,7 @@ rule wam_simulate:
 
 
 rule wam_validate:
+    """One arm validation candidate: fit on train, score on validation."""
     input:
         train=WAM_TRAIN,
         validation=split_files("wam", "validation", WAM_SPLITS["validation"][1]),
@@ -162,13 +178,20 @@ rule wam_validate:
 
 
 rule wam_point:
+    """One arm sweep point on test: filtering and prediction errors."""
     input:
         train=WAM_TRAIN,
         test=split_files("wam", "test", WAM_SPLITS["test"][1]),
         selection="results/tables/wam_selection.csv",
     output:
         steps=f"results/wam/{WAM_POINT}/steps.csv",
-        metrics=f"results/wam/{WAM_POINT}/metrics.csv",
+        metrics=report(
+            f"results/wam/{WAM_POINT}/metrics.csv",
+            caption="../report/wam_point.rst",
+            category=WAM_CATEGORY,
+            subcategory="Sweep points",
+            labels=point_labels(WAM_SPACE),
+        ),
         params=f"results/wam/{WAM_POINT}/params.json",
     log:
         f"results/logs/wam_point/{WAM_POINT}.log",
@@ -190,6 +213,7 @@ rule wam_point:
 
 
 rule wam_images:
+    """Predicted depth images of the figure point for Figs. 4 and 5C-D."""
     input:
         train=WAM_TRAIN,
         test=split_files("wam", "test", WAM_SPLITS["test"][1]),
@@ -206,7 +230,7 @@ rule wam_images:
     # one thread, as wam_validate
     threads: 1
     resources:
-        **get_resources("wam_point"),
+        **get_resources("wam_images"),
     params:
         point=WAM_FIGURE_POINT,
         model=WAM["model"],
@@ -219,6 +243,7 @@ rule wam_images:
 
 
 rule wam_tables:
+    """Arm error tables with 95% intervals over start points and seeds."""
     input:
         steps=point_files("wam", "steps.csv", WAM_SPACE),
         metrics=point_files("wam", "metrics.csv", WAM_SPACE),
@@ -228,12 +253,14 @@ rule wam_tables:
             caption="../report/wam_tables.rst",
             category=WAM_CATEGORY,
             subcategory="Tables",
+            labels={**sweep_labels(WAM_SPACE), "table": "errors"},
         ),
         summary=report(
             "results/tables/wam_summary.csv",
             caption="../report/wam_tables.rst",
             category=WAM_CATEGORY,
             subcategory="Tables",
+            labels={**sweep_labels(WAM_SPACE), "table": "summary"},
         ),
         summary_md="results/tables/wam_summary.md",
         steps="results/tables/wam_steps.csv",
@@ -247,6 +274,7 @@ rule wam_tables:
 
 
 rule wam_fig3a:
+    """Paper 001 Fig. 3A: motor-encoder error against the cable torque of one joint."""
     input:
         chunks=WAM_TRAIN,
     output:
@@ -255,6 +283,7 @@ rule wam_fig3a:
             caption="../report/wam_fig3a.rst",
             category=WAM_CATEGORY,
             subcategory="Fig. 3A",
+            labels={"data": "train", "joint": str(WAM_FIGURES["encoder_joint"])},
         ),
     log:
         "results/logs/wam_fig3a.log",
@@ -268,6 +297,7 @@ rule wam_fig3a:
 
 
 rule wam_fig4_fig5cd:
+    """Paper 001 Figs. 4, 5C and 5D: predicted against true depth images."""
     input:
         images="results/wam/figure_images.npz",
     output:
@@ -276,12 +306,14 @@ rule wam_fig4_fig5cd:
             caption="../report/wam_fig4.rst",
             category=WAM_CATEGORY,
             subcategory="Fig. 4",
+            labels=WAM_FIGURE_LABELS,
         ),
         fig5cd=report(
             "results/figures/wam_fig5cd_images.png",
             caption="../report/wam_fig5cd.rst",
             category=WAM_CATEGORY,
             subcategory="Figs. 5C, 5D",
+            labels=WAM_FIGURE_LABELS,
         ),
     log:
         "results/logs/wam_fig4_fig5cd.log",
@@ -293,6 +325,7 @@ rule wam_fig4_fig5cd:
 
 
 rule wam_fig5ab_fig6:
+    """Paper 001 Figs. 5A, 5B and 6: error per step and one-step errors."""
     input:
         steps="results/tables/wam_steps.csv",
         summary="results/tables/wam_summary.csv",
@@ -302,12 +335,14 @@ rule wam_fig5ab_fig6:
             caption="../report/wam_fig5ab.rst",
             category=WAM_CATEGORY,
             subcategory="Figs. 5A, 5B",
+            labels=WAM_METHOD_LABELS,
         ),
         fig6=report(
             "results/figures/wam_fig6_one_step.png",
             caption="../report/wam_fig6.rst",
             category=WAM_CATEGORY,
             subcategory="Fig. 6",
+            labels=WAM_METHOD_LABELS,
         ),
     log:
         "results/logs/wam_fig5ab_fig6.log",
