@@ -25,7 +25,7 @@ JOBS = {"arcube": 4, "compare": 22, "inhand": 6, "srl": 2, "wam": 4, "bench": 5}
 def _comparable(table):
     """The table without what measures time or memory (differs between any two runs)."""
     if "metric" in table:
-        table = table[~table["metric"].isin(["planning_time_s"])]
+        table = table[~table["metric"].isin(["planning_time_s", *TIMING])]
     if "experiment" in table:
         table = table[table["experiment"] != "bench"]
     timed = [c for c in table.columns if c in TIMING or "time" in c or c == "meets_target"]
@@ -169,13 +169,14 @@ def test_report_opens_in_headless_chromium_with_every_figure(tiny_run):
         "In-hand TPSR (paper 000)",
         "State representations (paper 002)",
         "Arm + depth camera HSE-PSR (paper 001)",
+        "Every model on every world",
         "Benchmarks",
     )
     for category in categories:
         assert category in dom
     assert "Snakemake Report" in dom and "Run index" in dom  # the app rendered
     figures = sorted(p.name for p in (tiny_run / "results" / "figures").glob("*.png"))
-    assert len(figures) == 12  # arcube 2, inhand 4, srl 1, wam 5
+    assert len(figures) == 14  # arcube 2, compare 2, inhand 4, srl 1, wam 5
     for figure in figures:
         assert figure in dom
 

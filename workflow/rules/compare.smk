@@ -105,11 +105,6 @@ register_experiment(
 )
 
 
-wildcard_constraints:
-    world="|".join(COMPARE["worlds"]),
-    model="|".join(COMPARE_DECLARATION.methods),
-
-
 # cheap jobs run on the submitting host, not as cluster jobs
 localrules:
     compare_tables,
@@ -131,6 +126,10 @@ rule compare_simulate:
         "results/logs/compare_simulate/{world}/{split}~{index}.log",
     benchmark:
         "results/benchmarks/compare_simulate/{world}/{split}~{index}.tsv"
+    # rule-local: a global `model` or `world` constraint would bind other plug-ins' wildcards
+    wildcard_constraints:
+        world="|".join(w for w, kind in COMPARE_KIND.items() if kind == "pomdp")
+        or "(?!)",
     conda:
         "../envs/psrcore.yaml"
     threads: 1
