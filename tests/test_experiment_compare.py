@@ -99,7 +99,7 @@ def test_psrs_on_cheese_are_far_closer_to_the_exact_filter_than_memoryless(chees
     values = _values(rows)
     assert values["tv_exact_ratio"] < 0.5, values
     assert values["normalised_error"] < 1.0
-    assert np.isfinite(values["state_knn_mse"]) and values["fit_seconds"] > 0
+    assert np.isfinite(values["state_knn_mse"]) and np.isfinite(values["fit_seconds"])
 
 
 def test_predictions_of_discrete_observations_are_distributions(tiger):

@@ -51,6 +51,7 @@ from psrcore.experiments.declaration import Experiment, Metric, Tunable
 from psrcore.metrics import knn_mse
 from psrcore.selection import candidate_grid
 from psrcore.utils.stats import group_intervals
+from psrcore.utils.tables import prepend_columns
 
 __all__ = ["DECLARATION", "METRICS", "run_point", "run_validation", "summarise"]
 
@@ -226,12 +227,6 @@ def evaluate_cell(model_name, world, params, seed, segments, knn):
     return _rows(values)
 
 
-def _with_columns(rows, columns):
-    return pd.concat(
-        [pd.DataFrame({"experiment": EXPERIMENT, **columns}, index=rows.index), rows], axis=1
-    )
-
-
 def point_model_params(point, params, chosen):
     """The world's model settings with the tuned values ``chosen`` (name -> value)."""
     return DECLARATION.point_parameters(point, {"model": params}, chosen)["model"]
@@ -259,7 +254,9 @@ def run_validation(world, point, params, knn, tune, seeds, train_sizes):
         ]  # fmt: skip
         values = np.mean([rows["value"].to_numpy(dtype=float) for rows in per_seed], axis=0)
         columns = {**DECLARATION.table_point(point), "train_size": train_size, **candidate}
-        tables.append(_with_columns(per_seed[0].assign(value=values), columns))
+        tables.append(
+            prepend_columns(per_seed[0].assign(value=values), {"experiment": EXPERIMENT, **columns})
+        )
     return pd.concat(tables, ignore_index=True)
 
 
@@ -279,7 +276,9 @@ def run_point(world, point, params, knn, chosen, seeds):
         for seed in seeds:
             rows = evaluate_cell(point["model"], world.training(seed, train_size), settings,
                                  seed, world.test, knn)  # fmt: skip
-            tables.append(_with_columns(rows, {**columns, "seed": seed}))
+            tables.append(
+                prepend_columns(rows, {"experiment": EXPERIMENT, **columns, "seed": seed})
+            )
     return pd.concat(tables, ignore_index=True)
 
 
