@@ -24,8 +24,8 @@ JOBS = {"arcube": 4, "compare": 22, "inhand": 6, "srl": 2, "wam": 4, "bench": 5}
 
 def _comparable(table):
     """The table without what measures time or memory (differs between any two runs)."""
-    if "metric" in table:
-        table = table[~table["metric"].isin(["planning_time_s"])]
+    if "metric" in table:  # tidy tables: metrics that are timings (compare's fit_seconds, ...)
+        table = table[~table["metric"].isin(["planning_time_s", *TIMING])]
     if "experiment" in table:
         table = table[table["experiment"] != "bench"]
     timed = [c for c in table.columns if c in TIMING or "time" in c or c == "meets_target"]
