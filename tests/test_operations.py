@@ -186,7 +186,7 @@ def test_a_stale_lock_is_removed_and_a_live_one_left_alone(tmp_path):
     locks = workdir / ".snakemake" / "locks"
 
     def lock():  # what Snakemake leaves when it is killed while making the target
-        locks.mkdir(parents=True)
+        locks.mkdir(parents=True, exist_ok=True)
         (locks / "0.output.lock").write_text(f"{target}\n")
 
     lock()
@@ -198,7 +198,7 @@ def test_a_stale_lock_is_removed_and_a_live_one_left_alone(tmp_path):
     notes = [line for line in result.stderr.splitlines() if line.startswith("psr-workbench:")]
     assert notes == [f"psr-workbench: the lock of {workdir.resolve()} is removed: left by a"
                      " killed run (no Snakemake process is alive here)"]  # fmt: skip
-    assert (workdir / target).exists() and not partial.exists() and not locks.exists()
+    assert (workdir / target).exists() and not partial.exists() and not list(locks.glob("*"))
     lock()
     alive = tmp_path / "bin" / "snakemake"  # a Snakemake process running in the directory
     alive.parent.mkdir()

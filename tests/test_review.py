@@ -221,7 +221,7 @@ def test_a_killed_run_resumes_to_the_tables_of_an_uninterrupted_one(tiny_run, tm
     for name in uninterrupted:
         pd.testing.assert_frame_equal(uninterrupted[name], resumed[name], obj=name)
     assert not list((workdir / "results").rglob("*.tmp*"))
-    assert not (workdir / ".snakemake" / "locks").exists()
+    assert not list((workdir / ".snakemake" / "locks").glob("*.lock"))
 
 
 @pytest.mark.cluster

@@ -49,7 +49,8 @@ def live_snakemake_processes(directory):
 
 def clear_stale_lock(directory):
     """Remove the lock of a killed run in ``directory``; leave a live run's lock alone."""
-    if not (directory / LOCK_DIR).is_dir():
+    locks = sorted((directory / LOCK_DIR).glob("*.lock"))
+    if not locks:  # Snakemake may leave the folder itself, empty
         return
     alive = live_snakemake_processes(directory)
     if alive is None:
@@ -61,9 +62,8 @@ def clear_stale_lock(directory):
     else:
         for partial in Path(directory, "results").rglob(".*.tmp.*"):
             partial.unlink(missing_ok=True)  # an interrupted atomic write
-        for lock in (directory / LOCK_DIR).iterdir():
+        for lock in locks:
             lock.unlink()
-        (directory / LOCK_DIR).rmdir()
         message = "removed: left by a killed run (no Snakemake process is alive here)"
     print(f"psr-workbench: the lock of {directory} is {message}", file=sys.stderr)
 
