@@ -67,9 +67,10 @@ def test_run_index_has_one_row_per_job_and_every_metric(tiny_run):
 
     if build_info(REPO)["git_commit"] == "unknown":  # a checkout without git
         assert (index["git_commit"] == "unknown").all()
-    for commit in set(index["git_commit"]):  # each job's: this checkout's, or an earlier one
-        ancestry = ["git", "-C", str(REPO), "merge-base", "--is-ancestor", commit, "HEAD"]
-        assert subprocess.run(ancestry).returncode == 0, commit
+    else:  # each job's commit: this checkout's, or an earlier one if commits landed meanwhile
+        for commit in set(index["git_commit"]):
+            ancestry = ["git", "-C", str(REPO), "merge-base", "--is-ancestor", commit, "HEAD"]
+            assert subprocess.run(ancestry).returncode == 0, commit
     assert not index["code_changed"].any() and index["source_hash"].str.len().eq(16).all()
     assert (index["version_numpy"] == __import__("numpy").__version__).all()
     for run in index.query("experiment != 'bench'").itertuples():
