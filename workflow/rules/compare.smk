@@ -47,8 +47,13 @@ COMPARE_SPLITS = {
     ),
     "test": (COMPARE_POMDP["data"]["test_seed"], COMPARE_POMDP["data"]["test_steps"]),
 }
+# training sample i is seed data.seed + i for every model seed i; one seed each for the others
 check_splits(
-    "compare", {split: (seed, 1) for split, (seed, _) in COMPARE_SPLITS.items()}
+    "compare",
+    {
+        split: (seed, max(COMPARE["seeds"]) + 1 if split == "train" else 1)
+        for split, (seed, _) in COMPARE_SPLITS.items()
+    },
 )
 # the data files of each world: its own samples, or a Drake experiment's splits (looked up
 # when a job needs them: inhand.smk and wam.smk are included after this file)
