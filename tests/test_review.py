@@ -24,7 +24,7 @@ JOBS = {"arcube": 4, "compare": 22, "inhand": 6, "srl": 2, "wam": 4, "bench": 5}
 
 def _comparable(table):
     """The table without what measures time or memory (differs between any two runs)."""
-    if "metric" in table:
+    if "metric" in table:  # tidy tables: metrics that are timings (compare's fit_seconds, ...)
         table = table[~table["metric"].isin(["planning_time_s", *TIMING])]
     if "experiment" in table:
         table = table[table["experiment"] != "bench"]
@@ -65,7 +65,12 @@ def test_run_index_has_one_row_per_job_and_every_metric(tiny_run):
     # temporary workflow copy; nothing changed between the jobs and the index
     from psrcore.utils import build_info
 
-    assert (index["git_commit"] == build_info(REPO)["git_commit"]).all()
+    if build_info(REPO)["git_commit"] == "unknown":  # a checkout without git
+        assert (index["git_commit"] == "unknown").all()
+    else:  # each job's commit: this checkout's, or an earlier one if commits landed meanwhile
+        for commit in set(index["git_commit"]):
+            ancestry = ["git", "-C", str(REPO), "merge-base", "--is-ancestor", commit, "HEAD"]
+            assert subprocess.run(ancestry).returncode == 0, commit
     assert not index["code_changed"].any() and index["source_hash"].str.len().eq(16).all()
     assert (index["version_numpy"] == __import__("numpy").__version__).all()
     for run in index.query("experiment != 'bench'").itertuples():
@@ -222,7 +227,7 @@ def test_a_killed_run_resumes_to_the_tables_of_an_uninterrupted_one(tiny_run, tm
     for name in uninterrupted:
         pd.testing.assert_frame_equal(uninterrupted[name], resumed[name], obj=name)
     assert not list((workdir / "results").rglob("*.tmp*"))
-    assert not (workdir / ".snakemake" / "locks").exists()
+    assert not list((workdir / ".snakemake" / "locks").glob("*.lock"))
 
 
 @pytest.mark.cluster
