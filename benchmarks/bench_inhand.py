@@ -4,15 +4,33 @@ Builds one world with the default parameters, then times ``n_actions`` random pu
 (each: kinematic placement, push until contact plus overshoot, return, settle, taxel
 read-out) on one core. Target: <= 1 s per action.
 
+With ``--train`` (the pipeline's exploration chunks) and ``--selection``, it also times the
+closed loop of §V-C for each policy (``psrcore.experiments.inhand.POLICIES``) on the figure
+point's TPSR: per push the simulation, the filter update and the policy (for ``informative``
+the mutual information of every push), plus value iteration once per goal. The random pushes
+above are the plain reference (simulation alone); target: <= 1 s per push, planning included.
+
 Usage: python benchmarks/bench_inhand.py --output results/bench/inhand.json
 """
 
 import argparse
+import json
 import time
 
 import numpy as np
 
 from envs_drake.inhand import InHandParams, InHandWorld
+from psrcore.data import load_trajectories
+from psrcore.experiments.inhand import (
+    DECLARATION,
+    PAPER_GOALS,
+    closed_loop_policy,
+    execute_goals,
+    fit_model_and_space,
+    point_settings,
+    training_prefix,
+)
+from psrcore.selection import read_chosen
 from psrcore.utils import limit_blas_threads, save_json
 
 TARGET_SECONDS_PER_ACTION = 1.0
@@ -44,16 +62,77 @@ def bench_actions(params, n_actions):
     }
 
 
+class _TimedWorld:
+    """The world with the wall time of its steps summed (the rest is planning)."""
+
+    def __init__(self, world):
+        self.world, self.seconds, self.steps = world, 0.0, 0
+
+    def step(self, action):
+        start = time.perf_counter()
+        result = self.world.step(action)
+        self.seconds += time.perf_counter() - start
+        self.steps += 1
+        return result
+
+
+def bench_closed_loop(params, trace, point, model, space, chosen, max_steps, policy):
+    """Seconds per push of one closed-loop run of the four goals with ``policy``."""
+    model_params, space_params = point_settings(point, model, space, chosen)
+    train = training_prefix(trace, point["n_windows"], model_params["window"])
+    fitted, embedded = fit_model_and_space(train, model_params, space_params)
+    world = _TimedWorld(InHandWorld(params))
+    start = time.perf_counter()
+    executions = execute_goals(
+        fitted, embedded, world, PAPER_GOALS, max_steps, None,
+        world.world.marker_angle_deg(), closed_loop_policy(policy, fitted, embedded),
+    )  # fmt: skip
+    wall = time.perf_counter() - start
+    seconds_per_push = wall / world.steps
+    return {
+        "pushes": world.steps,
+        "informative_pushes": int(executions["informative"].sum()),
+        "goals_reached": int(executions.groupby("goal_index")["reached"].last().sum()),
+        "seconds_per_push": seconds_per_push,
+        "simulation_seconds_per_push": world.seconds / world.steps,
+        "planning_seconds_per_push": (wall - world.seconds) / world.steps,
+        "meets_target": seconds_per_push <= TARGET_SECONDS_PER_ACTION,
+    }
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output", required=True, help="JSON file to write")
     parser.add_argument("--n-actions", type=int, default=30)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--train", nargs="*", default=[], help="exploration chunks (.npz)")
+    parser.add_argument("--selection", help="inhand_selection.csv of the chosen values")
+    parser.add_argument("--point", type=json.loads, help="JSON: features, rank, n_windows, seed")
+    parser.add_argument("--model", type=json.loads, default={}, help="JSON: inhand.model")
+    parser.add_argument("--space", type=json.loads, default={}, help="JSON: inhand.space")
+    parser.add_argument("--tune", type=json.loads, default={}, help="JSON: inhand.tune")
+    parser.add_argument("--policies", nargs="*", default=[])
+    parser.add_argument("--goals-max-steps", type=int, default=5)
     args = parser.parse_args()
+    params = InHandParams(seed=args.seed)
     with limit_blas_threads(1):
-        result = bench_actions(InHandParams(seed=args.seed), args.n_actions)
+        result = bench_actions(params, args.n_actions)
+        if args.train:
+            trace = [t for path in args.train for t in load_trajectories(path)]
+            point = {**args.point, "variant": "selected"}
+            chosen = read_chosen(args.selection, DECLARATION, point, args.tune)
+            result["closed_loop"] = {
+                policy: bench_closed_loop(
+                    params, trace, point, args.model, args.space, chosen,
+                    args.goals_max_steps, policy,
+                )  # fmt: skip
+                for policy in args.policies
+            }
     save_json(args.output, result)
     print(f"{result['seconds_per_action']:.3f} s per action (target <= 1 s)")
+    for policy, loop in result.get("closed_loop", {}).items():
+        print(f"closed loop {policy}: {loop['seconds_per_push']:.3f} s per push "
+              f"({loop['planning_seconds_per_push'] * 1000:.1f} ms planning)")  # fmt: skip
 
 
 if __name__ == "__main__":

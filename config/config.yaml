@@ -52,7 +52,10 @@ inhand:
   tune:
     observation_bandwidth: [1.0, 2.5, 5.0, 10.0, median]
   # departures from paper 000 whose paper value also runs on test (rule paper_<name>)
-  paper_rules: [observation_bandwidth, transition_label_gap, policy_neighbors]
+  paper_rules: [observation_bandwidth, transition_label_gap]
+  # the closed loop's action rules (the paper's is "paper"); each runs on the selected variant,
+  # the paper-rule variants run the first
+  policies: [averaged, paper, informative]
   space:
     n_neighbors: 10
     uncertainty_threshold: 20.0
@@ -68,6 +71,7 @@ inhand:
     seed: 0
   bench:
     actions: 5
+    goals_max_steps: 5   # per goal in the timed closed loops
 
 srl:
   seeds: [0]

@@ -19,7 +19,14 @@ push is capped by the lift actuator's effort limit on top of gravity compensatio
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.geometry import ProximityProperties, Role, RoleAssign
+from pydrake.geometry import (
+    CollisionFilterDeclaration,
+    Cylinder,
+    GeometrySet,
+    ProximityProperties,
+    Role,
+    RoleAssign,
+)
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction
@@ -60,6 +67,10 @@ _FINGER_JOINTS = ("left_finger_slide", "right_finger_slide")
 _PAD_GEOMETRIES = ("gripper::left_pad", "gripper::right_pad")
 _MARKER_GEOMETRY = "marker::marker_collision"
 _TABLE_GEOMETRY = "table::table_collision"
+_STOP_NAMES = ("palm_stop_upper", "palm_stop_lower")  # scoped by the plant: "gripper::..."
+_STOP_RADIUS = 0.004  # m, posts along y_G
+_STOP_LENGTH = 0.024  # m, wider than the marker (it stays between the posts' ends)
+_STOP_DISTANCE = 0.06  # m from the grasp centre: beyond the short end, within the long end
 _AXIS_SAMPLES = 65  # points along the marker axis when clearing the table edge
 
 
@@ -115,8 +126,16 @@ def build_inhand_world(params):
         parser.AddModels(model_path(f"inhand_{name}.sdf"))[0]
         for name in ("gripper", "marker", "table")
     )
+    stop_ids = _add_palm_stops(plant, scene_graph, gripper, params)
     _set_contact_properties(scene_graph, plant.get_source_id(), params)
     plant.Finalize()
+    inspector = scene_graph.model_inspector()
+    if stop_ids:  # the stops are for the marker only
+        scene_graph.collision_filter_manager().Apply(
+            CollisionFilterDeclaration().ExcludeBetween(
+                GeometrySet(stop_ids), GeometrySet(_geometry_id(inspector, _TABLE_GEOMETRY))
+            )
+        )
 
     for joint_name, gains in params.gains.items():
         plant.GetJointActuatorByName(joint_name, gripper).set_controller_gains(gains.drake())
@@ -141,7 +160,6 @@ def build_inhand_world(params):
     diagram = builder.Build()
     diagram.set_name("inhand_world")
 
-    inspector = scene_graph.model_inspector()
     return InHandHandles(
         diagram=diagram,
         plant=plant,
@@ -157,6 +175,36 @@ def build_inhand_world(params):
     )
 
 
+def _add_palm_stops(plant, scene_graph, gripper, params):
+    """Two posts on the palm that stop the marker's long end at +-``palm_stop_deg``.
+
+    Past about +-100 deg no push reaches the table with the long end, and a push outwards
+    from there would leave the marker where no push turns it back; the posts keep it inside
+    the range both push directions cover. Each is a cylinder along y_G at ``_STOP_DISTANCE``
+    from the grasp centre, placed where it touches the marker's side at the stop angle:
+    ``phi = stop + asin((r_marker + r_stop) / d)`` from x_G towards z_G. Returns their
+    geometry ids (none if ``palm_stop_deg`` is None).
+    """
+    if params.palm_stop_deg is None:
+        return ()
+    inspector = scene_graph.model_inspector()
+    marker_radius = inspector.GetShape(_geometry_id(inspector, _MARKER_GEOMETRY)).radius()
+    offset = np.arcsin((marker_radius + _STOP_RADIUS) / _STOP_DISTANCE)
+    palm = plant.GetBodyByName("palm", gripper)
+    properties = ProximityProperties()
+    properties.AddProperty("material", "coulomb_friction", CoulombFriction(0.0, 0.0))
+    ids = []
+    for name, sign in zip(_STOP_NAMES, (1.0, -1.0), strict=True):
+        phi = sign * (np.radians(params.palm_stop_deg) + offset)
+        X_GS = RigidTransform(
+            RotationMatrix.MakeXRotation(np.pi / 2),
+            _STOP_DISTANCE * np.array([np.cos(phi), 0.0, np.sin(phi)]),
+        )
+        shape = Cylinder(_STOP_RADIUS, _STOP_LENGTH)
+        ids.append(plant.RegisterCollisionGeometry(palm, X_GS, shape, name, properties))
+    return tuple(ids)
+
+
 def _set_contact_properties(scene_graph, source_id, params):
     """Replace the model files' contact values by ``params.contact`` (moduli, friction, relaxation).
 
@@ -168,6 +216,7 @@ def _set_contact_properties(scene_graph, source_id, params):
         **dict.fromkeys(_PAD_GEOMETRIES, pad),
         _MARKER_GEOMETRY: (None, contact.marker_friction),
         _TABLE_GEOMETRY: (contact.table_hydroelastic_modulus, contact.table_friction),
+        **{f"gripper::{name}": (None, contact.stop_friction) for name in _STOP_NAMES},
     }
     inspector = scene_graph.model_inspector()
     for geometry_id in inspector.GetAllGeometryIds(Role.kProximity):
@@ -330,6 +379,11 @@ class InHandWorld:
         """
         if marker_angle_deg is None:
             marker_angle_deg = self.rng.uniform(*self.params.initial_angle_range_deg)
+        stop = self.params.palm_stop_deg
+        if stop is not None and abs(marker_angle_deg) > stop:
+            raise ValueError(
+                f"marker_angle_deg={marker_angle_deg} must be within the palm stops, +-{stop}"
+            )
         self.step_count = 0
         R_GM = _R_GM_from_angle(np.radians(marker_angle_deg))
         # the grasp point lies grasp_offset below the marker's centre along z_M

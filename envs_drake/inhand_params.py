@@ -52,8 +52,10 @@ class InHandContact:
     ----------
     pad_hydroelastic_modulus, table_hydroelastic_modulus : float
         Hydroelastic modulus of the compliant pads and table, Pa.
-    pad_friction, marker_friction, table_friction : float
+    pad_friction, marker_friction, table_friction, stop_friction : float
         Coulomb friction coefficients; a pair's coefficient combines its two geometries'.
+        The palm stops (``InHandParams.palm_stop_deg``) are frictionless by default, so a
+        marker pressed against one slides along it instead of levering the grasp.
     relaxation_time : float or None
         SAP's relaxation time of every contact geometry, s; None: the plant's time step (the
         default 0.1 s acts as Kelvin-Voigt damping and the pads sink for seconds).
@@ -64,6 +66,7 @@ class InHandContact:
     pad_friction: float = 0.8
     marker_friction: float = 0.8
     table_friction: float = 0.5
+    stop_friction: float = 0.0
     relaxation_time: float | None = None
 
 
@@ -135,6 +138,12 @@ class InHandParams(Scenario):
         Standard deviation of the Gaussian noise of the angle label, degrees.
     initial_angle_range_deg : tuple of 2 floats
         Range of the uniformly drawn initial marker angle relative to the gripper, degrees.
+    palm_stop_deg : float or None
+        Marker angle, degrees, at which one of two posts on the palm stops the long end
+        (+-); None: no posts. Without them a marker turned past about +-100 deg stays
+        there, since no push reaches the table with its long end (the one-push turn map
+        of the world tests); at 90 every angle between the stops has a push that turns it
+        at least 3 deg each way (towards the stop it meets: up to it).
     max_penetration : float
         Largest tolerated penetration depth of any contact pair, m.
     min_grip_fraction : float
@@ -165,6 +174,7 @@ class InHandParams(Scenario):
     taxel_grid_shape: tuple = (4, 6)
     label_noise_deg: float = 1.0
     initial_angle_range_deg: tuple = (-90.0, 90.0)
+    palm_stop_deg: float | None = 90.0
     max_penetration: float = 0.003
     min_grip_fraction: float = 0.2
 
@@ -218,7 +228,7 @@ class InHandParams(Scenario):
         for name in ("pad_hydroelastic_modulus", "table_hydroelastic_modulus"):
             value = getattr(contact, name)
             self._check(is_real(value) and value > 0, f"contact.{name}", value, "> 0 Pa")
-        for name in ("pad_friction", "marker_friction", "table_friction"):
+        for name in ("pad_friction", "marker_friction", "table_friction", "stop_friction"):
             value = getattr(contact, name)
             self._check(is_real(value) and value >= 0, f"contact.{name}", value, ">= 0")
         relaxation = contact.relaxation_time
@@ -246,6 +256,13 @@ class InHandParams(Scenario):
             shape,
             "2 ints >= 2 (rows, columns)",
         )
+        stop = self.palm_stop_deg
+        self._check(
+            stop is None or (is_real(stop) and 60 <= stop <= 150),
+            "palm_stop_deg",
+            stop,
+            "None or an angle in [60, 150] degrees",
+        )
         low_high = self.initial_angle_range_deg
         self._check(
             isinstance(low_high, tuple)
@@ -255,6 +272,12 @@ class InHandParams(Scenario):
             "initial_angle_range_deg",
             low_high,
             "(low, high) with low <= high, degrees",
+        )
+        self._check(
+            stop is None or max(abs(a) for a in low_high) <= stop,
+            "initial_angle_range_deg",
+            low_high,
+            f"inside the palm stops, +-palm_stop_deg={stop}",
         )
 
     @property

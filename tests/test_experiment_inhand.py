@@ -2,17 +2,21 @@
 
 import numpy as np
 import pytest
+from pandas import testing as pd_testing
 from pomdp import RandomPOMDP
 
 from psrcore.exceptions import UnseenObservationError
 from psrcore.experiments.inhand import (
     PAPER_GOALS,
+    POLICIES,
     Goal,
     axis_error_deg,
+    closed_loop_policy,
     execute_goals,
     filtering_table,
     fit_model_and_space,
     goal_summary,
+    is_end_confused,
     summarise_goals,
     training_prefix,
 )
@@ -121,13 +125,16 @@ def test_restarting_update_on_a_failed_normaliser_or_an_unseen_action(fitted):
         update(b, 0, 9)  # any other error still stops: no centre carries observation 9
 
 
-def test_goal_summary_counts_seeds_reaching_at_least_three_goals():
+def test_goal_summary_counts_seeds_reaching_goals_and_end_confusions():
     import pandas as pd
 
     # seed 0 reaches goals 0-2 (3 of 4) but goal 1 already held; seed 1 reaches goal 0 only
     metrics = {
         "success": {0: [1, 1, 1, 0], 1: [1, 0, 0, 0]},
         "held_at_start": {0: [0, 1, 0, 0], 1: [0, 0, 0, 0]},
+        "pushes": {0: [2, 1, 4, 10], 1: [3, 10, 10, 10]},
+        "steps_past_60": {0: [2, 0, 1, 3], 1: [1, 1, 0, 0]},
+        "end_confused": {0: [1, 0, 0, 2], 1: [0, 0, 0, 0]},
     }
     rows = [
         {
@@ -144,15 +151,51 @@ def test_goal_summary_counts_seeds_reaching_at_least_three_goals():
         for seed, values in per_seed.items()
         for g, v in enumerate(values)
     ]
-    summary = summarise_goals(pd.DataFrame(rows), max_steps=20)
-    every, new = summary.iloc[-2], summary.iloc[-1]
-    assert every["goal"] == "at least 3 of 4" and every["goal_index"] == 4
-    assert every["success_rate"] == 0.5 and every["success_rate_seeds"] == 2
-    assert new["goal"] == "at least 3 of 4 not held at start" and new["goal_index"] == 5
-    assert new["success_rate"] == 0.0
-    assert summary["success_rate"].tolist() == [1.0, 0.5, 0.5, 0.0, 0.5, 0.0]
-    assert (summary["success_rate_ci95_low"] >= 0).all()
-    assert (summary["success_rate_ci95_high"] <= 1).all()
+    summary = summarise_goals(pd.DataFrame(rows), max_steps=20).set_index("goal")
+    assert summary["goal_index"].tolist() == list(range(9))
+    shares = {
+        "at least 3 of 4": 0.5,  # seed 0
+        "at least 4 of 4": 0.0,
+        "at least 3 of 4 not held at start": 0.0,  # seed 0 has 2 goals not held at start
+        "at least 4 of 4 not held at start": 0.0,
+    }
+    for goal, share in shares.items():
+        assert summary.loc[goal, "success_rate"] == share
+        assert summary.loc[goal, "success_rate_seeds"] == 2
+    assert summary["success_rate"].iloc[:4].tolist() == [1.0, 0.5, 0.5, 0.0]
+    assert summary["pushes"].iloc[:4].tolist() == [2.5, 5.5, 7.0, 10.0]
+    # end confusion per seed: 3 of 6 steps past 60 deg, and 0 of 2
+    confusion = summary.loc["end confusion past 60"]
+    assert confusion["end_confusion_rate"] == pytest.approx(0.25)
+    assert confusion["end_confusion_rate_seeds"] == 2 and np.isnan(confusion["success_rate"])
+    low, high = confusion[["end_confusion_rate_ci95_low", "end_confusion_rate_ci95_high"]]
+    assert 0 <= low <= 0.25 <= high <= 1
+    assert (summary["success_rate_ci95_low"].dropna() >= 0).all()
+    assert (summary["success_rate_ci95_high"].dropna() <= 1).all()
+
+
+def test_end_confusion_by_hand():
+    # more than 90 degrees off, modulo 360: pointing the other end
+    np.testing.assert_array_equal(
+        is_end_confused([85.0, 85.0, 70.0, -80.0, 0.0], [-85.0, 30.0, -25.0, 100.0, 90.0]),
+        [True, False, True, True, False],
+    )
+
+
+def test_closed_loop_policies(fitted):
+    pomdp, model, space = fitted
+    goals = (Goal("state 2", low=1.5),)
+    for name in POLICIES:
+        policy = closed_loop_policy(name, model, space)
+        runs = [
+            execute_goals(model, space, POMDPWorld(pomdp, 3), goals, 15, policy=policy)
+            for _ in range(2)
+        ]
+        pd_testing.assert_frame_equal(runs[0], runs[1])  # same world seed, same run
+        if name != "informative":  # only the informative policy pushes for information
+            assert not runs[0]["informative"].any()
+    with pytest.raises(ValueError, match="policy='greedy' must be one of"):
+        closed_loop_policy("greedy", model, space)
 
 
 def test_fig4_draws_the_first_four_held_out_sequences(tmp_path):
@@ -174,3 +217,18 @@ def test_fig4_draws_the_first_four_held_out_sequences(tmp_path):
     plot_filtering_and_goals(filtering, executions, PAPER_GOALS, path)
     height = matplotlib.image.imread(path).shape[0]
     assert height == round(2.4 * (4 + 1) * 110)  # 4 sequence panels + the closed loop
+    per_policy = pd.concat(
+        [executions.assign(policy=name, informative=name == "informative", embedded_label=0.0)
+         for name in ("paper", "informative")]
+    )  # fmt: skip
+    plot_filtering_and_goals(filtering, per_policy, PAPER_GOALS, path)
+    assert matplotlib.image.imread(path).shape[0] == round(2.4 * (4 + 2) * 110)
+
+
+def test_robust_limits_keep_far_states_from_squeezing_the_rest():
+    from psrcore.experiments.inhand_figures import _robust_limits
+
+    xy = np.vstack([np.random.default_rng(0).uniform(0, 1, size=(1000, 2)), [[1e6, -1e6]]])
+    (x_low, x_high), (y_low, y_high) = _robust_limits(xy)
+    assert -0.1 < x_low < 0.05 and 0.95 < x_high < 1.1
+    assert -0.1 < y_low < 0.05 and 0.95 < y_high < 1.1

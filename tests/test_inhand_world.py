@@ -110,10 +110,44 @@ def test_taxel_forces_sum_to_drakes_contact_force(world):
     np.testing.assert_allclose(world.pad_normal_forces(), world.params.squeeze_force, rtol=0.1)
 
 
+def test_every_angle_between_the_stops_has_a_push_each_way(world):
+    # The one-push turn map every 5 deg: a push turns the marker by >= 3 deg to larger and
+    # to smaller angles, except towards the stop it rests on. Pushes are tried from the tilt
+    # that holds the marker most nearly level (they touch the table most surely) until one
+    # turns it far enough each way.
+    stop = world.params.palm_stop_deg
+    tilts = np.asarray(world.params.tilt_angles_deg)
+    for angle in np.arange(-stop, stop + 1e-9, 5.0):
+        for direction, actions in ((1.0, (0, 1, 2)), (-1.0, (3, 4, 5))):
+            if direction * angle >= stop:
+                continue
+            turns = []
+            for tilt_index in np.argsort(np.abs(angle + tilts)):
+                world.reset(angle)
+                world.step(actions[tilt_index])
+                turns.append(_angle_change(angle, world.marker_angle_deg()))
+                if direction * turns[-1] >= 3.0:
+                    break
+            assert direction * max(turns, key=lambda t: direction * t) >= 3.0, (angle, turns)
+
+
+def test_the_palm_stops_bound_the_marker_angle(world):
+    stop = world.params.palm_stop_deg
+    for angle, action in ((stop - 5.0, 0), (5.0 - stop, 5)):  # pushed towards a stop
+        world.reset(angle)
+        for _ in range(2):
+            world.step(action)
+            assert abs(world.marker_angle_deg()) <= stop + 1.0
+    with pytest.raises(ValueError, match="must be within the palm stops"):
+        world.reset(stop + 10.0)
+
+
 @pytest.mark.parametrize("angle", [20.0, -40.0])
-def test_haptic_features_do_not_disambiguate_the_marker_angle(world, episodes, angle):
+def test_haptic_features_do_not_disambiguate_the_marker_angle(episodes, angle):
     # Fig. 2(b) right: the marker pointing one way or the opposite way (180 degrees apart)
     # presses the same strip into the pads, while 20 degrees of turn is clearly visible.
+    # Without the palm stops the marker can be placed at both angles.
+    world = InHandWorld(InHandParams(seed=1, palm_stop_deg=None, **FAST))
     spread = np.concatenate([trace.observations for trace in episodes]).std(axis=0)
     features = world.reset(angle)
     opposite = world.reset(angle + 180.0)
@@ -137,6 +171,8 @@ def test_haptic_features_do_not_disambiguate_the_marker_angle(world, episodes, a
         ("initial_angle_range_deg", (10.0, -10.0)),
         ("min_grip_fraction", 1.5),
         ("label_noise_deg", -0.1),
+        ("palm_stop_deg", 200.0),
+        ("initial_angle_range_deg", (-100.0, 90.0)),
     ],
 )
 def test_bad_params_name_the_field(field, value):

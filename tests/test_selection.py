@@ -130,10 +130,10 @@ def test_inhand_variants_revert_one_departure_each():
     chosen = {"observation_bandwidth": 2.5}
     model_params, space_params = inhand.point_settings(point, model, space, chosen)
     assert model_params["observation_bandwidth"] == 2.5 and space_params == space
-    reverted = {**point, "variant": "paper_policy_neighbors"}
+    reverted = {**point, "variant": "paper_transition_label_gap"}
     model_params, space_params = inhand.point_settings(reverted, model, space, chosen)
     assert model_params["observation_bandwidth"] == 2.5
-    assert space_params == {"policy_neighbors": 1, "transition_label_gap": 20.0}
+    assert space_params == {"policy_neighbors": 10, "transition_label_gap": None}
     reverted = {**point, "variant": "paper_observation_bandwidth"}
     assert inhand.point_settings(reverted, model, space, chosen)[0]["observation_bandwidth"] is None
     assert wam.DECLARATION.variants("nn") == [SELECTED_VARIANT]

@@ -10,7 +10,7 @@ from tiny_workflow import TINY, make_workdir, run_snakemake
 pytestmark = [pytest.mark.workflow, pytest.mark.drake]
 
 WAM_FIGURES = ["fig3a_encoder", "fig4_images", "fig5ab_mse", "fig5cd_images", "fig6_one_step"]
-INHAND_VARIANTS = {"selected", "paper_observation_bandwidth", "paper_policy_neighbors"}
+INHAND_VARIANTS = {"selected", "paper_observation_bandwidth"}
 SUMMARY_COLUMNS = [
     "n_objects",
     "planner",

@@ -102,7 +102,8 @@ TINY = {
             "subsequence_length": 2,
         },
         "tune": {"observation_bandwidth": [2.5, "median"]},
-        "paper_rules": ["observation_bandwidth", "policy_neighbors"],
+        "paper_rules": ["observation_bandwidth"],
+        "policies": ["averaged", "paper", "informative"],
         "space": {
             "n_neighbors": 4,
             "uncertainty_threshold": 20.0,
@@ -114,7 +115,7 @@ TINY = {
         },
         "goals_max_steps": 2,
         "figures": {"rank": 3, "n_windows": 28, "seed": 0},
-        "bench": {"actions": 2},
+        "bench": {"actions": 2, "goals_max_steps": 1},
     },
     "srl": {
         "seeds": [0],

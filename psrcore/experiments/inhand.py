@@ -22,6 +22,7 @@ from psrcore.experiments.declaration import (
     paper_or,
 )
 from psrcore.planning.embedded import BeliefSpace
+from psrcore.planning.informative import InformativePolicy
 from psrcore.tpsr import TPSR
 from psrcore.utils.stats import group_intervals
 from psrcore.utils.tables import prepend_columns
@@ -55,9 +56,16 @@ DECLARATION = Experiment(
     paper_rules=(
         PaperRule("observation_bandwidth", "model", None),
         PaperRule("transition_label_gap", "space", None),  # §IV-C: every neighbour lends
-        PaperRule("policy_neighbors", "space", 1),  # §V-C: the nearest embedded state
     ),
 )
+
+# The closed loop's action rules (config inhand.policies): "paper" is §V-C's greedy action of
+# the nearest embedded state, "averaged" averages Q over the ``space.policy_neighbors``
+# nearest, "informative" pushes for information where the marker's end is uncertain
+# (psrcore.planning.informative) and acts as "averaged" elsewhere.
+POLICIES = ("paper", "averaged", "informative")
+# angles past which the closed loop counts confusions of the marker's two ends, degrees
+END_CONFUSION_FROM_DEG = 60.0
 
 
 @dataclass(frozen=True)
@@ -160,6 +168,23 @@ def axis_error_deg(angle, other):
     return 90.0 - np.abs((np.asarray(angle) - np.asarray(other)) % 180.0 - 90.0)
 
 
+def closed_loop_policy(name, model, space):
+    """The action rule ``b -> action`` of policy ``name`` (:data:`POLICIES`)."""
+    if name == "paper":
+        return lambda b: space.policy(b, policy_neighbors=1)
+    if name == "averaged":
+        return space.policy
+    if name == "informative":
+        return InformativePolicy(model, space)
+    raise ValueError(f"policy={name!r} must be one of {POLICIES}")
+
+
+def is_end_confused(true_label, embedded_label):
+    """Whether a read-out points the marker's other end: more than 90 deg off, modulo 360."""
+    difference = (np.asarray(embedded_label) - np.asarray(true_label) + 180.0) % 360.0 - 180.0
+    return np.abs(difference) > 90.0
+
+
 def execute_goals(
     model,
     space,
@@ -168,18 +193,23 @@ def execute_goals(
     max_steps=30,
     progress=None,
     initial_label=None,
+    policy=None,
 ):
     """Closed loop (§V-C): plan each goal by value iteration and act until it is reached.
 
-    The state is filtered through every action and observation, and the next
-    action is the greedy one of the embedded states near it (``space.policy``).
-    Returns one row per step (goal, step, action, label, reached, restarted,
-    held_at_start) so figures can draw the executions. ``held_at_start`` says whether
-    the goal already held when it was commanded: by the last label of the previous
-    goal, or for the first goal by ``initial_label`` (False if None). ``progress``, if
-    given, is called as ``progress(steps, len(goals) * max_steps)`` after each action
-    (steps a goal does not need are counted when it is reached).
+    The state is filtered through every action and observation, and the next action is
+    ``policy(b)`` (default: ``space.policy``, the greedy one of the embedded states near
+    b; see :func:`closed_loop_policy`). Returns one row per step (goal, step, action,
+    informative, label, embedded_label, reached, restarted, held_at_start) so figures can
+    draw the executions: ``informative`` says the push was taken for information
+    (:class:`~psrcore.planning.informative.InformativePolicy`), ``embedded_label`` is the
+    label of the embedded state nearest to the state filtered after the step.
+    ``held_at_start`` says whether the goal already held when it was commanded: by the last
+    label of the previous goal, or for the first goal by ``initial_label`` (False if None).
+    ``progress``, if given, is called as ``progress(steps, len(goals) * max_steps)`` after
+    each action (steps a goal does not need are counted when it is reached).
     """
+    policy = space.policy if policy is None else policy
     b, rows = model.initial_state(), []
     total = len(goals) * max_steps
     label = initial_label
@@ -187,15 +217,18 @@ def execute_goals(
         held = label is not None and bool(goal(label))
         space.plan(goal)
         for step in range(1, max_steps + 1):
-            action = space.policy(b)
+            action = policy(b)
+            informative = bool(getattr(policy, "last_informative_", False))
             observation, label = world.step(action)
             b, restarted = model.update(
                 b, action, observation, on_invalid="restart", return_restart=True
             )
             reached = bool(goal(label))
+            embedded = float(space.labels_[space.nearest(b)])
             rows.append(
-                (goal_index, goal.name, step, action, float(label), reached, restarted, held)
-            )
+                (goal_index, goal.name, step, action, informative, float(label), embedded,
+                 reached, restarted, held)
+            )  # fmt: skip
             if progress is not None:
                 progress(goal_index * max_steps + (max_steps if reached else step), total)
             if reached:
@@ -206,7 +239,9 @@ def execute_goals(
         "goal",
         "step",
         "action",
+        "informative",
         "label",
+        "embedded_label",
         "reached",
         "restarted",
         "held_at_start",
@@ -228,7 +263,7 @@ def goal_rows(summary, point):
     """Tidy goal metrics: success, steps and held_at_start per goal."""
     melted = summary.melt(
         id_vars=["goal_index", "goal"],
-        value_vars=["success", "steps", "held_at_start"],
+        value_vars=["success", "steps", "held_at_start", "pushes", "steps_past_60", "end_confused"],
         var_name="metric",
         value_name="value",
     )
@@ -242,7 +277,7 @@ def _with_point(table, point):
 
 
 def _summary_keys(tidy):
-    return [key for key in ("method", "variant", "rank", "n_windows") if key in tidy]
+    return [key for key in ("method", "variant", "policy", "rank", "n_windows") if key in tidy]
 
 
 def summarise_filtering(tidy):
@@ -264,14 +299,18 @@ def summarise_filtering(tidy):
 
 
 def summarise_goals(tidy, max_steps, min_goals=3):
-    """Per goal and sweep point: success rate (Wilson 95% CI) and steps (t CI) over seeds.
+    """Per goal and sweep point: success rate (Wilson 95% CI), steps and pushes (t CI) over seeds.
 
-    The steps' interval stays inside [0, ``max_steps``] (the pushes a goal is given).
+    The steps' interval stays inside [0, ``max_steps``] (the pushes a goal is given);
+    ``pushes`` counts a goal's pushes whether or not it was reached.
 
-    Two last rows per sweep point are shares of seeds whose closed-loop run reached at
-    least ``min_goals`` of the ``n`` goals: ``"at least {min_goals} of {n}"`` counts every
+    Rows after the goals are shares of seeds whose closed-loop run reached at least
+    ``min_goals``, and all, of the ``n`` goals: ``"at least {m} of {n}"`` counts every
     reached goal, ``"... not held at start"`` only goals that did not already hold when
-    they were commanded (a failed goal can leave the pen inside the next one).
+    they were commanded (a failed goal can leave the pen inside the next one). The last row,
+    ``"end confusion past 60"``, has the ``end_confusion_rate``: per seed, the share of the
+    closed loop's steps past +-60 deg whose read-out points the marker's other end, with a
+    t interval over seeds.
     """
     keys = [*_summary_keys(tidy), "goal_index", "goal"]
     point = [*_summary_keys(tidy), "seed"]
@@ -281,21 +320,37 @@ def summarise_goals(tidy, max_steps, min_goals=3):
         held.rename(columns={"value": "held"}), on=[*point, "goal_index"], how="left"
     )
     new_successes = merged.assign(value=merged["value"] * (1 - merged["held"])).drop(columns="held")
-    rows = [outcomes]
-    for offset, (successes, suffix) in enumerate(
-        ((outcomes, ""), (new_successes, " not held at start"))
-    ):
+    rows, offset = [outcomes], 0
+    for successes, suffix in ((outcomes, ""), (new_successes, " not held at start")):
         per_seed = successes.groupby(point, as_index=False).agg(
-            value=("value", "sum"), n_goals=("goal_index", "nunique")
+            reached=("value", "sum"), n_goals=("goal_index", "nunique")
         )
-        per_seed["value"] = (per_seed["value"] >= min_goals).astype(int)
-        per_seed["goal_index"] = per_seed["n_goals"] + offset
-        per_seed["goal"] = [f"at least {min_goals} of {n}{suffix}" for n in per_seed["n_goals"]]
-        rows.append(per_seed)
+        for least in sorted({min_goals, *per_seed["n_goals"]}):
+            rows.append(
+                per_seed.assign(
+                    value=(per_seed["reached"] >= least).astype(int),
+                    goal_index=per_seed["n_goals"] + offset,
+                    goal=[f"at least {least} of {n}{suffix}" for n in per_seed["n_goals"]],
+                ).drop(columns=["reached", "n_goals"])
+            )
+            offset += 1
     success = _summarise(pd.concat(rows, ignore_index=True), keys, "success_rate", proportion=True)
     reached = tidy[tidy["metric"] == "steps"].dropna(subset=["value"])
     steps = _summarise(reached, keys, "steps", bounds=(0, max_steps))
-    return success.merge(steps, on=keys, how="left")
+    pushes = _summarise(tidy[tidy["metric"] == "pushes"], keys, "pushes", bounds=(0, max_steps))
+    summary = success.merge(steps, on=keys, how="left").merge(pushes, on=keys, how="left")
+    return pd.concat([summary, _end_confusion(tidy, point, offset)], ignore_index=True)
+
+
+def _end_confusion(tidy, point, offset):
+    """The ``end_confusion_rate`` row of :func:`summarise_goals` per sweep point."""
+    keys = [*point[:-1], "goal_index", "goal"]
+    confused = tidy[tidy["metric"] == "end_confused"].groupby(point)["value"].sum()
+    past = tidy[tidy["metric"] == "steps_past_60"].groupby(point)["value"].sum()
+    rates = (confused / past[past > 0]).dropna().rename("value").reset_index()
+    n_goals = tidy.loc[tidy["metric"] == "success", "goal_index"].nunique()
+    rates = rates.assign(goal_index=n_goals + offset, goal="end confusion past 60")
+    return _summarise(rates, keys, "end_confusion_rate", bounds=(0, 1))
 
 
 def _summarise(rows, keys, name, proportion=False, bounds=(None, None)):
@@ -305,8 +360,22 @@ def _summarise(rows, keys, name, proportion=False, bounds=(None, None)):
 
 
 def goal_summary(executions):
-    """Per goal: reached or not, the steps it took (NaN if not reached), held at start."""
-    last = executions.groupby(["goal_index", "goal"], sort=True).tail(1)
+    """Per goal: reached or not, the steps it took (NaN if not reached), held at start, pushes.
+
+    ``pushes`` counts the goal's steps whether or not it was reached; ``steps_past_60`` the
+    steps whose true angle lies past +-:data:`END_CONFUSION_FROM_DEG` and ``end_confused``
+    those of them whose filtered read-out points the other end (:func:`is_end_confused`).
+    """
+    executions = executions.assign(
+        past=np.abs(executions["label"]) > END_CONFUSION_FROM_DEG,
+        confused=is_end_confused(executions["label"], executions["embedded_label"]),
+    )
+    executions["confused"] &= executions["past"]
+    groups = executions.groupby(["goal_index", "goal"], sort=True)
+    last = groups.tail(1)
+    counts = groups.agg(
+        pushes=("step", "size"), steps_past_60=("past", "sum"), end_confused=("confused", "sum")
+    )
     return pd.DataFrame(
         {
             "goal_index": last["goal_index"].to_numpy(),
@@ -314,6 +383,9 @@ def goal_summary(executions):
             "success": last["reached"].astype(int).to_numpy(),
             "steps": np.where(last["reached"], last["step"], np.nan),
             "held_at_start": last["held_at_start"].astype(int).to_numpy(),
+            "pushes": counts["pushes"].to_numpy(),
+            "steps_past_60": counts["steps_past_60"].to_numpy(),
+            "end_confused": counts["end_confused"].to_numpy(),
         }
     )
 
@@ -348,12 +420,16 @@ def run_validation(trace, validation, point, model, space):
     return filtering_rows(filtering_table(fitted, embedded, validation), point)
 
 
-def run_point(trace, tests, world, point, model, space, chosen, max_steps, progress=None):
+def run_point(
+    trace, tests, make_world, point, model, space, chosen, max_steps, policies, progress=None
+):
     """One test sweep point (§V-B filtering, §V-C closed loop) with the chosen values.
 
-    Returns a dict of tidy tables (``filtering``, ``filtering_steps``, ``goals``,
-    ``executions``) and the populated ``space``. The tables carry the tuned values used
-    (after the point's variant) as columns.
+    The closed loop runs once per policy of ``policies`` (:data:`POLICIES`), each in a new
+    world from ``make_world()`` (the same seed, so the same initial angle). Returns a dict
+    of tidy tables (``filtering``, ``filtering_steps``, ``goals``, ``executions``, the last
+    two with a ``policy`` column) and the populated ``space``. The tables carry the tuned
+    values used (after the point's variant) as columns.
     """
     model_params, space_params = point_settings(point, model, space, chosen)
     used = {
@@ -364,15 +440,20 @@ def run_point(trace, tests, world, point, model, space, chosen, max_steps, progr
     train = training_prefix(trace, point["n_windows"], model_params["window"])
     fitted, embedded = fit_model_and_space(train, model_params, space_params)
     steps = filtering_table(fitted, embedded, tests)
-    initial_label = world.marker_angle_deg()
-    executions = execute_goals(
-        fitted, embedded, world, PAPER_GOALS, max_steps, progress, initial_label
-    )
+    goals, executions = [], []
+    for name in policies:
+        world = make_world()
+        run = execute_goals(
+            fitted, embedded, world, PAPER_GOALS, max_steps, progress,
+            world.marker_angle_deg(), closed_loop_policy(name, fitted, embedded),
+        )  # fmt: skip
+        goals.append(goal_rows(goal_summary(run), {**labelled, "policy": name}))
+        executions.append(prepend_columns(run, {"policy": name}))
     return {
         "filtering": filtering_rows(steps, labelled),
         "filtering_steps": steps,
-        "goals": goal_rows(goal_summary(executions), labelled),
-        "executions": executions,
+        "goals": pd.concat(goals, ignore_index=True),
+        "executions": pd.concat(executions, ignore_index=True),
         "space": embedded,
     }
 

@@ -26,6 +26,35 @@ def _projection(states):
     return PCA(n_components=2).fit_transform(states)
 
 
+def _robust_limits(xy, quantile=0.01, margin=0.05):
+    """Axis limits ((x_low, x_high), (y_low, y_high)) of the central points of ``xy``.
+
+    The ``quantile`` and ``1 - quantile`` quantiles per axis, widened by ``margin`` of their
+    range, so that a few far states do not squeeze the rest into a corner.
+    """
+    low, high = np.quantile(xy, [quantile, 1.0 - quantile], axis=0)
+    pad = margin * np.maximum(high - low, 1e-12)
+    return tuple(zip(low - pad, high + pad, strict=True))
+
+
+def _scatter_within(ax, xy, limits, **scatter):
+    """Scatter ``xy`` inside ``limits``; points outside are drawn clipped to the frame as
+    black crosses, and their count is returned."""
+    (x_low, x_high), (y_low, y_high) = limits
+    inside = (xy[:, 0] >= x_low) & (xy[:, 0] <= x_high) & (xy[:, 1] >= y_low) & (xy[:, 1] <= y_high)
+    colours = scatter.pop("c", None)
+    if colours is not None and not isinstance(colours, str):
+        scatter["c"] = np.asarray(colours)[inside]
+    elif colours is not None:
+        scatter["c"] = colours
+    points = ax.scatter(xy[inside, 0], xy[inside, 1], **scatter)
+    clipped = np.clip(xy[~inside], [x_low, y_low], [x_high, y_high])
+    ax.scatter(clipped[:, 0], clipped[:, 1], marker="x", c="k", s=12, linewidths=0.8)
+    ax.set_xlim(x_low, x_high)
+    ax.set_ylim(y_low, y_high)
+    return points, int((~inside).sum())
+
+
 def plot_belief_spaces(spaces_by_kind, path):
     """Fig. 3: 2-D projections of the populated B-space coloured by angle and by r(b)."""
     plt = pyplot()
@@ -34,13 +63,14 @@ def plot_belief_spaces(spaces_by_kind, path):
     for row, kind in zip(axes, kinds, strict=True):
         space = spaces_by_kind[kind]
         xy = _projection(space.states_)
+        limits = _robust_limits(xy)
         for ax, values, title, cmap in (
             (row[0], space.labels_, "angle label (deg)", "RdYlBu"),
             (row[1], space.spread_, "label spread r(b) (deg)", "magma_r"),
         ):
-            points = ax.scatter(xy[:, 0], xy[:, 1], c=values, s=4, cmap=cmap)
+            points, outside = _scatter_within(ax, xy, limits, c=values, s=4, cmap=cmap)
             fig.colorbar(points, ax=ax, label=title)
-            ax.set_title(f"{kind}: {title}")
+            ax.set_title(f"{kind}: {title} ({outside} outliers at the frame, x)")
             ax.set_xlabel("PC 1")
             ax.set_ylabel("PC 2")
     fig.tight_layout()
@@ -52,12 +82,19 @@ def plot_filtering_and_goals(filtering, executions, goals, path, max_sequences=4
     """Fig. 4: filtered label vs ground truth per held-out sequence, and closed-loop runs.
 
     The first ``max_sequences`` held-out sequences are drawn (the paper's 4); the filtering
-    table holds all of them.
+    table holds all of them. One closed-loop panel per ``policy`` of ``executions`` (one
+    panel if it has no such column), pushes taken for information marked.
     """
     plt = pyplot()
     sequences = sorted(filtering["sequence"].unique())[:max_sequences]
-    fig, axes = plt.subplots(len(sequences) + 1, 1, figsize=(9, 2.4 * (len(sequences) + 1)))
-    for ax, sequence in zip(axes[:-1], sequences, strict=True):
+    if "policy" in executions:
+        runs = list(executions.groupby("policy", sort=False))
+    else:
+        runs = [(None, executions)]
+    n_panels = len(sequences) + len(runs)
+    fig, axes = plt.subplots(n_panels, 1, figsize=(9, 2.4 * n_panels), squeeze=False)
+    axes = axes[:, 0]
+    for ax, sequence in zip(axes[: len(sequences)], sequences, strict=True):
         rows = filtering[filtering["sequence"] == sequence]
         ax.plot(rows["step"], rows["true_label"], "o", color="0.6", label="vision label")
         ax.plot(
@@ -70,9 +107,23 @@ def plot_filtering_and_goals(filtering, executions, goals, path, max_sequences=4
         ax.set_ylabel("angle (deg)")
         ax.set_title(f"held-out sequence {sequence}")
     axes[0].legend(fontsize="small")
-    ax = axes[-1]
+    for ax, (policy, run) in zip(axes[len(sequences) :], runs, strict=True):
+        _plot_closed_loop(ax, run, goals, policy)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _plot_closed_loop(ax, executions, goals, policy):
+    """One closed-loop run: true angle per step over the goals' ranges."""
     time = np.arange(1, len(executions) + 1)
-    ax.plot(time, executions["label"], ".-", color="tab:blue")
+    ax.plot(time, executions["label"], ".-", color="tab:blue", label="angle")
+    if "embedded_label" in executions:
+        ax.plot(time, executions["embedded_label"], "_", color="0.4", label="read-out")
+    if "informative" in executions:
+        informative = executions["informative"].to_numpy(dtype=bool)
+        ax.plot(time[informative], executions["label"].to_numpy()[informative], "o",
+                mfc="none", color="tab:red", label="push for information")  # fmt: skip
     for goal_index, goal in enumerate(goals):
         steps = time[executions["goal_index"].to_numpy() == goal_index]
         if len(steps):  # the goal's range as a bar over the steps spent on it
@@ -84,26 +135,28 @@ def plot_filtering_and_goals(filtering, executions, goals, path, max_sequences=4
     ax.set_ylim(-120, 120)
     ax.set_xlabel("step")
     ax.set_ylabel("angle (deg)")
-    ax.set_title("closed-loop execution of the four goals")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    named = "" if policy is None else f", policy {policy}"
+    ax.set_title(f"closed-loop execution of the four goals{named}")
+    ax.legend(fontsize="x-small", loc="lower right")
 
 
 def plot_value_functions(space, goals, path):
     """Fig. 5: value of every embedded state after value iteration, one panel per goal."""
     plt = pyplot()
     xy = _projection(space.states_)
+    limits = _robust_limits(xy)
     fig, axes = plt.subplots(1, len(goals), figsize=(4 * len(goals), 3.6), squeeze=False)
     for ax, goal in zip(axes[0], goals, strict=True):
         values = space.plan(goal).values_
         negative = values < 0
-        points = ax.scatter(
-            xy[~negative, 0], xy[~negative, 1], c=values[~negative], s=4, cmap="jet"
+        points, outside = _scatter_within(
+            ax, xy[~negative], limits, c=values[~negative], s=4, cmap="jet"
         )
-        ax.scatter(xy[negative, 0], xy[negative, 1], c="violet", s=4, label="negative value")
+        _, outside_negative = _scatter_within(
+            ax, xy[negative], limits, c="violet", s=4, label="negative value"
+        )
         fig.colorbar(points, ax=ax)
-        ax.set_title(goal.name)
+        ax.set_title(f"{goal.name} ({outside + outside_negative} outliers at the frame, x)")
         ax.set_xlabel("PC 1")
     axes[0, 0].set_ylabel("PC 2")
     axes[0, 0].legend(fontsize="small")

@@ -254,21 +254,29 @@ class BeliefSpace:
         index = self._index.kneighbors(np.atleast_2d(b), n_neighbors=1, return_distance=False)
         return int(index[0, 0]) if b.ndim == 1 else index[:, 0]
 
-    def policy(self, b):
+    def neighbors(self, b):
+        """Indices of the ``n_neighbors`` embedded states nearest to ``b`` (rank,), nearest 1st."""
+        b = np.asarray(b, dtype=float).reshape(1, -1)
+        return self._index.kneighbors(b, return_distance=False)[0]
+
+    def policy(self, b, policy_neighbors=None):
         """Greedy action of the ``policy_neighbors`` nearest embedded states with a known action.
 
         With one (the paper), the action is the argmax of the nearest state's Q; with more,
         of their Q averaged per action over the states that know it. States at the end
         of every sequence around them have no outgoing transition and are skipped.
+        ``policy_neighbors`` overrides the parameter of the same name for this call.
         """
         if not hasattr(self, "q_values_"):
             raise RuntimeError("call plan(goal) before policy(b)")
+        if policy_neighbors is None:
+            policy_neighbors = self.policy_neighbors
         b = np.asarray(b, dtype=float).reshape(1, -1)
-        n_candidates = min(len(self.states_), 10 * max(self.n_neighbors, self.policy_neighbors))
+        n_candidates = min(len(self.states_), 10 * max(self.n_neighbors, policy_neighbors))
         candidates = self._index.kneighbors(b, n_candidates, return_distance=False)[0]
         q = self.q_values_[candidates]
         known = np.isfinite(q)
-        rows = np.flatnonzero(known.any(axis=1))[: self.policy_neighbors]
+        rows = np.flatnonzero(known.any(axis=1))[:policy_neighbors]
         if len(rows) == 0:
             raise ValueError(f"no action is known from the {n_candidates} states nearest to b")
         q, known = q[rows], known[rows]

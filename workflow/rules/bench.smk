@@ -1,4 +1,8 @@
 # Performance benchmarks (benchmarks/), each beside a plain reference in the same run.
+import json
+
+from psrcore.experiments.inhand import shown_features
+
 BENCH_TARGETS = [
     "results/bench/arcube_planner.json",
     "results/bench/tpsr.json",
@@ -65,7 +69,10 @@ rule bench_tpsr:
 
 
 rule bench_inhand:
-    """Benchmark: seconds per push of the Drake in-hand world."""
+    """Benchmark: seconds per push of the Drake in-hand world and of its closed loops."""
+    input:
+        train=INHAND_TRAIN,
+        selection="results/tables/inhand_selection.csv",
     output:
         "results/bench/inhand.json",
     log:
@@ -80,8 +87,21 @@ rule bench_inhand:
         **get_resources("bench_inhand"),
     params:
         benchmark=f"{workflow.basedir}/benchmarks/bench_inhand.py",
-        options={
+        options=lambda wildcards, input: {
             "--n-actions": INHAND["bench"]["actions"],
+            "--train": list(input.train),
+            "--selection": input.selection,
+            "--point": json.dumps(
+                {
+                    "features": shown_features(INHAND["features"]),
+                    **{k: INHAND["figures"][k] for k in ("rank", "n_windows", "seed")},
+                }
+            ),
+            "--model": json.dumps(INHAND["model"]),
+            "--space": json.dumps(INHAND["space"]),
+            "--tune": json.dumps(INHAND.get("tune", {})),
+            "--policies": INHAND["policies"],
+            "--goals-max-steps": INHAND["bench"]["goals_max_steps"],
         },
     script:
         "../scripts/bench.py"

@@ -192,6 +192,11 @@ rule inhand_point:
         tune=INHAND.get("tune", {}),
         world_seed=lambda wildcards: INHAND_SPLITS["closed loop"][0]
         + int(wildcards.seed),
+        policies=lambda wildcards: (
+            INHAND["policies"]
+            if wildcards.variant == SELECTED_VARIANT
+            else INHAND["policies"][:1]
+        ),
         goals_max_steps=INHAND["goals_max_steps"],
     script:
         "../scripts/inhand_point.py"

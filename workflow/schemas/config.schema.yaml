@@ -227,7 +227,7 @@ properties:
                 contact_force_threshold, dwell_time, settle_time,
                 initial_settle_time, control_period, tilt_angles_deg, edge_clearance,
                 grasp_offset, initial_gap, neutral_height, taxel_grid_shape,
-                label_noise_deg, initial_angle_range_deg, max_penetration,
+                label_noise_deg, initial_angle_range_deg, palm_stop_deg, max_penetration,
                 min_grip_fraction]
         properties:
           plant: {$ref: "#/$defs/plant_config"}
@@ -235,7 +235,7 @@ properties:
             type: object
             propertyNames:
               enum: [pad_hydroelastic_modulus, table_hydroelastic_modulus, pad_friction,
-                    marker_friction, table_friction, relaxation_time]
+                    marker_friction, table_friction, stop_friction, relaxation_time]
           gains:
             type: object
             propertyNames:
@@ -282,6 +282,11 @@ properties:
       tune: {$ref: "#/$defs/tune"}
       paper_rules: {$ref: "#/$defs/paper_rules"}
       selection_metric: {$ref: "#/$defs/selection_metric"}
+      policies:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [paper, averaged, informative]}
       space:
         type: object
         additionalProperties: false
@@ -310,9 +315,10 @@ properties:
       bench:
         type: object
         additionalProperties: false
-        required: [actions]
+        required: [actions, goals_max_steps]
         properties:
           actions: {$ref: "#/$defs/positive_int"}
+          goals_max_steps: {$ref: "#/$defs/positive_int"}
 
   srl:
     type: object

@@ -14,7 +14,12 @@ from psrcore.utils import load_json, log_to_file, save_json
 from psrcore.utils.runs import job_provenance
 
 log = log_to_file(snakemake.log[0])
-options = [str(item) for flag, value in snakemake.params.options.items() for item in (flag, value)]
+# a list value gives the flag followed by each item (an argparse nargs option)
+options = [
+    str(item)
+    for flag, value in snakemake.params.options.items()
+    for item in (flag, *(value if isinstance(value, list | tuple) else [value]))
+]
 sys.argv = [snakemake.params.benchmark, *options, "--output", snakemake.output[0]]
 log.info("python %s", " ".join(sys.argv))
 with open(snakemake.log[0], "a") as stream, contextlib.redirect_stdout(stream):

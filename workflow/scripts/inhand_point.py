@@ -14,11 +14,11 @@ log.info("sweep point %s, chosen on validation %s", point, chosen)
 with limit_blas_threads(snakemake.threads):
     trace = [t for path in snakemake.input.train for t in load_trajectories(path)]
     tests = [t for path in snakemake.input.test for t in load_trajectories(path)]
-    world = InHandWorld(InHandParams(seed=snakemake.params.world_seed, **snakemake.params.world))
     params = snakemake.params
+    world_params = InHandParams(seed=params.world_seed, **params.world)
     tables = run_point(
-        trace, tests, world, point, params.model, params.space, chosen,
-        params.goals_max_steps, log_progress("closed-loop steps"),
+        trace, tests, lambda: InHandWorld(world_params), point, params.model, params.space,
+        chosen, params.goals_max_steps, params.policies, log_progress("closed-loop steps"),
     )  # fmt: skip
 for name in ("filtering", "filtering_steps", "goals", "executions"):
     write_table(tables[name], snakemake.output[name])
