@@ -123,8 +123,14 @@ def main():
             chosen = read_chosen(args.selection, DECLARATION, point, args.tune)
             result["closed_loop"] = {
                 policy: bench_closed_loop(
-                    params, trace, point, args.model, args.space, chosen,
-                    args.goals_max_steps, policy,
+                    params,
+                    trace,
+                    point,
+                    args.model,
+                    args.space,
+                    chosen,
+                    args.goals_max_steps,
+                    policy,
                 )  # fmt: skip
                 for policy in args.policies
             }
