@@ -24,6 +24,7 @@ arcube:
     n_objects: 1000
     beliefs: 20
     reference_beliefs: 3
+    lookahead_trials: 2
 
 inhand:
   world: {}

@@ -22,6 +22,7 @@ arcube:
     n_objects: 1000
     beliefs: 50
     reference_beliefs: 5
+    lookahead_trials: 3
 
 # Paper 000: 1312 training windows of length 10 (8 chunks x 165 windows), 342 kernel centres,
 # rank 5, 12 observation symbols; 24 held-out sequences (paper: 4, too few: the error then

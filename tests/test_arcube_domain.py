@@ -7,6 +7,7 @@ import pytest
 
 from psrcore.domains.arcube import ACTIONS, ARCubeWorld
 from psrcore.planning._reference import _outcome_distribution
+from psrcore.planning.information import outcome_statistics
 
 
 @pytest.fixture(scope="module")
@@ -121,6 +122,65 @@ def test_grouped_joint_probabilities_equal_per_action(world):
             )
             covered.append(action)
     assert sorted(covered) == list(range(world.n_actions))
+
+
+@pytest.mark.parametrize("detection_noise", [0.0, 0.05, 0.3])
+def test_outcome_statistics_equal_the_dense_tables(detection_noise):
+    """Factored P(z | a), S(z | a) of a batch of beliefs against each belief's dense tables.
+
+    Rows span several chunks of the factored computation; bound 1e-13 absolute.
+    """
+    world = ARCubeWorld(300, detection_noise=detection_noise, random_state=4)
+    rng = np.random.default_rng(7)
+    n_rows, n_segments = 3000, 41
+    segments = np.sort(rng.integers(n_segments, size=n_rows))
+    objects = rng.integers(world.n_objects, size=n_rows)
+    belief = rng.dirichlet(np.ones(24), size=n_rows) * rng.random((n_rows, 1))
+    belief[::7, ::3] = 0.0  # zeros inside rows
+    belief /= np.bincount(segments, belief.sum(axis=1))[segments, None]
+    per_outcome = world.outcome_statistics(belief, objects, segments, n_segments)
+    totals = world.outcome_statistics(belief, objects, segments, n_segments, per_outcome=False)
+    for segment in range(n_segments):
+        rows = segments == segment
+        dense = world.grouped_joint_outcome_probabilities(belief[rows], objects[rows])
+        for (actions, p, s), (_, _, s_total), (dense_actions, _, joint) in zip(
+            per_outcome, totals, dense, strict=True
+        ):
+            np.testing.assert_array_equal(actions, dense_actions)
+            expected_p, expected_s = outcome_statistics(joint)
+            np.testing.assert_allclose(p[segment], expected_p, rtol=0, atol=1e-13)
+            np.testing.assert_allclose(s[segment], expected_s, rtol=0, atol=1e-13)
+            np.testing.assert_allclose(
+                s_total[segment, :, 0], expected_s.sum(axis=-1), rtol=0, atol=1e-13
+            )
+
+
+def test_outcome_statistics_default_is_one_full_belief(world):
+    belief = np.random.default_rng(3).dirichlet(np.ones(50 * 24)).reshape(50, 24)
+    for (_, p, s), (_, _, joint) in zip(
+        world.outcome_statistics(belief),
+        world.grouped_joint_outcome_probabilities(belief),
+        strict=True,
+    ):
+        expected_p, expected_s = outcome_statistics(joint)
+        np.testing.assert_allclose(p[0], expected_p, atol=1e-14)
+        np.testing.assert_allclose(s[0], expected_s, atol=1e-14)
+
+
+@pytest.mark.parametrize("detection_noise", [0.0, 0.1])
+def test_row_likelihoods_equal_state_likelihood(detection_noise):
+    world = ARCubeWorld(40, detection_noise=detection_noise, random_state=5)
+    rng = np.random.default_rng(8)
+    actions = rng.integers(world.n_actions, size=300)
+    objects = rng.integers(world.n_objects, size=300)
+    outcomes = np.array([rng.integers(world.n_outcomes[a]) for a in actions])
+    expected = np.stack(
+        [
+            world.state_likelihood(a, z)[o]
+            for a, z, o in zip(actions, outcomes, objects, strict=True)
+        ]
+    )
+    np.testing.assert_array_equal(world.row_likelihoods(actions, outcomes, objects), expected)
 
 
 def test_sampled_outcomes_follow_the_likelihood(world):

@@ -157,7 +157,8 @@ def test_a_benchmark_rule_runs_without_the_venv_on_path(tmp_path):
         timeout=600,
     )
     assert result.returncode == 0, result.stderr[-3000:]
-    assert json.loads((workdir / target).read_text())["max_abs_gain_difference_bits"] < 1e-9
+    bench = json.loads((workdir / target).read_text())
+    assert bench["greedy_mi"]["max_abs_gain_difference_bits"] < 1e-9
     log = (workdir / "results" / "logs" / "bench_arcube.log").read_text()
     assert "bench_arcube_planner.py --n-objects 10" in log
 

@@ -4,7 +4,12 @@ import numpy as np
 import pytest
 
 from psrcore.domains.arcube import ARCubeWorld
-from psrcore.planning._reference import _outcome_distribution, information_gains_loop
+from psrcore.planning._reference import (
+    _outcome_distribution,
+    action_costs_recursive,
+    information_gains_loop,
+    information_gains_per_action,
+)
 from psrcore.planning.belief import MIPlanner, entropy, run_trials
 
 
@@ -51,6 +56,91 @@ def test_information_gains_equal_loop_reference(world):
         np.testing.assert_allclose(
             planner.information_gains(belief), information_gains_loop(world, belief), atol=1e-12
         )
+
+
+def _beliefs_met(world, policy, n_trials, seed=0, **kwargs):
+    """Every belief a planner meets in ``n_trials`` recognition runs (uniform start first)."""
+    planner = MIPlanner(world, policy=policy, **kwargs)
+    beliefs = []
+    for _, run in run_trials(world, planner, n_trials, seed):
+        belief = planner.initial_belief()
+        beliefs.append(belief)
+        for action, outcome in zip(run.actions, run.outcomes, strict=True):
+            belief = planner.update(belief, action, outcome)
+            beliefs.append(belief)
+    return beliefs
+
+
+def test_information_gains_equal_dense_tables_at_1000_objects():
+    """Outcome statistics vs one dense joint table per action (eq. 9): within 1e-12 bits."""
+    world = ARCubeWorld(1000, detection_noise=0.05, random_state=0)
+    planner = MIPlanner(world)
+    for belief in _beliefs_met(world, "greedy_mi", 2):
+        np.testing.assert_allclose(
+            planner.information_gains(belief),
+            information_gains_per_action(planner, belief),
+            rtol=0,
+            atol=1e-12,
+        )
+
+
+@pytest.mark.parametrize(
+    ("n_objects", "depth", "noise", "beliefs"),
+    [(100, 2, 0.05, slice(0, 4)), (10, 3, 0.05, slice(2, 4)), (30, 2, 0.0, slice(0, 4))],
+)
+def test_lookahead_costs_equal_the_recursion(n_objects, depth, noise, beliefs):
+    """Batched expectimax vs one posterior at a time: within 1e-12 actions.
+
+    Depth 3 expands many segments per level (on beliefs later in a run: the
+    reference takes seconds per belief there).
+    """
+    world = ARCubeWorld(n_objects, detection_noise=noise, random_state=1)
+    planner = MIPlanner(
+        world, policy="lookahead_mi", lookahead_depth=depth, outcome_tolerance=0.005
+    )
+    for belief in _beliefs_met(world, "greedy_mi", 2)[beliefs]:
+        sub_belief, sub_objects = planner._prune(belief, None)
+        np.testing.assert_allclose(
+            planner._action_costs(sub_belief, sub_objects, depth),
+            action_costs_recursive(planner, sub_belief, sub_objects, depth),
+            rtol=0,
+            atol=1e-12,
+        )
+
+
+def test_chosen_actions_are_optimal_for_the_reference():
+    """Greedy and lookahead choices have the reference's best value (ties within 1e-9)."""
+    world = ARCubeWorld(100, detection_noise=0.05, random_state=2)
+    greedy = MIPlanner(world)
+    lookahead = MIPlanner(world, policy="lookahead_mi")
+    for belief in _beliefs_met(world, "lookahead_mi", 2):
+        gains = information_gains_per_action(greedy, belief)
+        assert gains[greedy.select_action(belief, None)] >= gains.max() - 1e-9
+        sub_belief, sub_objects = lookahead._prune(belief, None)
+        costs = action_costs_recursive(lookahead, sub_belief, sub_objects, 2)
+        assert costs[lookahead.select_action(belief, None)] <= costs.min() + 1e-9
+
+
+def test_greedy_ties_go_to_the_first_action(world):
+    planner = MIPlanner(world)
+    gains = planner.information_gains(planner.initial_belief())
+    views = [world.action_index(a) for a in ("ROTATE+Y", "ROTATE-Y", "ORBIT+Z", "ORBIT-Z")]
+    assert np.ptp(gains[views]) < 1e-12  # the four views are equivalent from a uniform belief
+    assert planner.select_action(planner.initial_belief(), None) == min(views)
+
+
+def test_plan_cache_keeps_the_belief_it_reuses(world, monkeypatch):
+    planner = MIPlanner(world, policy="lookahead_mi")
+    planned = []
+    monkeypatch.setattr(
+        planner, "_action_costs", lambda *args: planned.append(1) or np.zeros(world.n_actions)
+    )
+    uniform = planner.initial_belief()
+    rng = np.random.default_rng(0)
+    for _ in range(40):  # more beliefs than the cache holds, the uniform one among them
+        planner.select_action(uniform, None)
+        planner.select_action(rng.dirichlet(np.ones(uniform.size)).reshape(uniform.shape), None)
+    assert len(planned) == 41
 
 
 def test_grasp_is_uninformative_and_views_beat_tracking(world):

@@ -79,7 +79,7 @@ def test_all_targets_built(tiny_run):
     assert tiger.set_index("model").loc["exact", "value"].max() < 1e-12
     assert (results / "figures" / "compare_heatmap.png").read_bytes()[:4] == b"\x89PNG"
     bench = yaml.safe_load((results / "bench" / "arcube_planner.json").read_text())
-    assert bench["max_abs_gain_difference_bits"] < 1e-9
+    assert bench["greedy_mi"]["max_abs_gain_difference_bits"] < 1e-9
     assert not list(results.rglob("*.tmp*"))
     umask = os.umask(0o022)
     os.umask(umask)

@@ -21,7 +21,7 @@ TINY = {
         "lookahead_depth": 2,
         "fig5": {"n_objects": 10, "planner": "greedy_mi", "seed": 0, "trial": 0},
         "fig7": {"n_objects": 10, "trials": 2},
-        "bench": {"n_objects": 10, "beliefs": 3, "reference_beliefs": 1},
+        "bench": {"n_objects": 10, "beliefs": 3, "reference_beliefs": 1, "lookahead_trials": 1},
     },
     "compare": {
         "worlds": ["tiger", "inhand", "wam"],

@@ -37,6 +37,7 @@ import numbers
 
 import numpy as np
 
+from psrcore.domains._arcube_statistics import FactoredStatistics
 from psrcore.utils.random import make_rng
 
 TAGS = ("A", "B", "C", "D", "E", "M", "T", "1", "2", "3", "4", "5", "6")
@@ -132,6 +133,7 @@ class ARCubeWorld:
         self.object_tags = self._draw_objects(make_rng(random_state))
         self._build_geometry()
         self._build_noise()
+        self._statistics = FactoredStatistics(self, *self._faces_in_view)
 
     @property
     def n_actions(self):
@@ -176,9 +178,17 @@ class ARCubeWorld:
         self._binary_actions = np.flatnonzero(
             [not self.is_view_action(a) for a in range(self.n_actions)]
         )
+        self._is_view = np.array([self.is_view_action(a) for a in range(self.n_actions)])
+        self._tracked_tags = np.array(
+            [
+                -1 if self._tracked_tag(a) is None else self._tracked_tag(a)
+                for a in range(self.n_actions)
+            ]
+        )
         self._binary_status = np.stack(
             [self._status_after(a).astype(float) for a in self._binary_actions]
         )
+        self._faces_in_view = (front_face, top_face)
 
     def _build_noise(self):
         epsilon = self.detection_noise
@@ -232,6 +242,40 @@ class ARCubeWorld:
                 * self._confusion[top, self.top_tags[objects]]
             )
         return self._flip[int(outcome), self._status_after(action, objects)]
+
+    def row_likelihoods(self, actions, outcomes, objects):
+        """P(z | o, x', a) of one (action, outcome, cube) per row, every aspect x' after the action.
+
+        Batched form of :meth:`state_likelihood` for the planner's lookahead.
+
+        Parameters
+        ----------
+        actions, outcomes, objects : ndarray of int of shape (n_rows,)
+
+        Returns
+        -------
+        ndarray of shape (n_rows, 24)
+        """
+        actions, outcomes, objects = (np.asarray(x) for x in (actions, outcomes, objects))
+        likelihood = np.empty((len(actions), self.n_aspects))
+        view = self._is_view[actions]
+        # a view reads each tag right with 1 - eps, as each other tag with delta:
+        # C[z, t] = alpha [z == t] + delta
+        epsilon = self.detection_noise
+        delta = epsilon / (N_TAGS - 1)
+        alpha = 1.0 - epsilon - delta
+        front, top = np.divmod(outcomes[view], N_TAGS)
+        rows = objects[view]
+        likelihood[view] = (alpha * (self.front_tags[rows] == front[:, None]) + delta) * (
+            alpha * (self.top_tags[rows] == top[:, None]) + delta
+        )
+        # binary status: flipped with probability eps; GRASP converges on every cube
+        binary = ~view
+        tag = self._tracked_tags[actions[binary]]
+        converged = self._visible[objects[binary], :, np.maximum(tag, 0)] | (tag < 0)[:, None]
+        status = outcomes[binary][:, None] == converged
+        likelihood[binary] = np.where(status, 1.0 - epsilon, epsilon)
+        return likelihood
 
     def joint_outcome_probabilities(self, action, belief_after, objects=None):
         """P(o, z | a) = sum_x' b'(o, x') P(z | o, x', a), as in eq. 9's numerator.
@@ -327,6 +371,48 @@ class ARCubeWorld:
         ]
         joint += (alpha * delta * col_sums.reshape(n_rows, N_TAGS))[:, None, :]
         return joint.reshape(n_rows, N_TAGS * N_TAGS)
+
+    def outcome_statistics(
+        self, belief, objects=None, segments=None, n_segments=1, per_outcome=True
+    ):
+        """Outcome statistics ``P(z | a)`` and ``S(z | a)`` of every action, for a batch of beliefs.
+
+        ``S(z | a) = sum_o P(o, z | a) ln P(o, z | a)`` are the column sums of
+        ``p ln p`` of eq. 9's joint table (see :mod:`psrcore.planning.information`),
+        computed without forming the table. In body-face coordinates a cube's
+        status depends on its belief row only through a few linear masses; with
+        the confusion ``C = alpha I + delta 11^T`` a view action's 169 entries
+        per cube take 49 distinct values (36 where both read tags are on the
+        cube, 6 + 6 where one is, 1 where none is), and the column sums follow
+        by inclusion-exclusion over those four cases, scattered to the tags of
+        each cube (:mod:`psrcore.domains._arcube_statistics`). The sums run in
+        another order than over the dense table; the two agree to rounding
+        (within 1e-14 absolute on beliefs of up to 1000 cubes,
+        ``tests/test_arcube_statistics.py``).
+
+        Parameters
+        ----------
+        belief : ndarray of shape (n_rows, 24)
+            Rows of one or more joint beliefs over cubes and aspects *before*
+            the action (each action's transition is applied here).
+        objects : ndarray of int of shape (n_rows,), optional
+            The cube of each row (default: row ``i`` is cube ``i``).
+        segments : ndarray of int of shape (n_rows,), optional
+            The belief each row belongs to, in ``[0, n_segments)`` (default: one belief).
+        n_segments : int, default=1
+        per_outcome : bool, default=True
+            False: ``S`` summed over the outcomes (shape (..., 1)), all that
+            :func:`psrcore.planning.information.information_gains` needs, and cheaper.
+
+        Returns
+        -------
+        list of (actions, probabilities, plogp_sums)
+            One entry per outcome space, in the order of
+            :meth:`grouped_joint_outcome_probabilities`: ``actions`` (k,) and
+            arrays of shape (n_segments, k, n_outcomes) (``plogp_sums``:
+            (n_segments, k, 1) if not ``per_outcome``).
+        """
+        return self._statistics(belief, objects, segments, n_segments, per_outcome)
 
     # ------------------------------------------------------------------ simulation
     def sample_outcome(self, obj, aspect_after, action, rng):

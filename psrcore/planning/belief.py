@@ -18,12 +18,24 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from psrcore.planning import information
 from psrcore.utils.random import make_rng
 
 POLICIES = ("greedy_mi", "lookahead_mi", "random")
 _LN2 = np.log(2.0)
 _TINY = np.finfo(float).tiny
 _PLAN_CACHE_SIZE = 16  # beliefs whose lookahead_mi action is memoised
+_TIE_TOLERANCE = 1e-9  # bits or actions: closer values are ties (far above rounding, 1e-12)
+
+
+def _first_best(values):
+    """Index of the first value within ``_TIE_TOLERANCE`` of the maximum.
+
+    Equivalent actions (e.g. the four views from a belief uniform over aspects)
+    have equal values up to rounding, and rounding depends on summation order;
+    the tolerance makes the choice the first of them whatever the order.
+    """
+    return int(np.flatnonzero(values >= values.max() - _TIE_TOLERANCE)[0])
 
 
 def _check_distribution(p, name, axis=None):
@@ -48,25 +60,6 @@ def _entropy_bits(p, axis=None):
     np.log(p_log_p, out=p_log_p)
     p_log_p *= p
     return -p_log_p.sum(axis=axis) / _LN2
-
-
-def _column_entropies(joint):
-    """P(z) and H(o | z) in bits for every column of joint tables P(o, z).
-
-    ``joint`` has shape (..., n_objects, n_outcomes) and the posterior entropy
-    of each status follows eqs. 4 and 7 without forming the posteriors:
-    ``H(o | z) = log2 P(z) - sum_o P(o, z) log2 P(o, z) / P(z)``.
-    Columns with ``P(z) = 0`` get entropy 0.
-    """
-    outcome_probabilities = joint.sum(axis=-2)
-    log_joint = np.zeros_like(joint)
-    np.log(joint, out=log_joint, where=joint > 0)
-    weighted = (joint * log_joint).sum(axis=-2)
-    entropies = np.zeros_like(outcome_probabilities)
-    positive = outcome_probabilities > 0
-    p = outcome_probabilities[positive]
-    entropies[positive] = np.maximum(np.log(p) - weighted[positive] / p, 0.0) / _LN2
-    return outcome_probabilities, entropies
 
 
 def bayes_update(prior, likelihood):
@@ -171,7 +164,7 @@ class MIPlanner:
     Parameters
     ----------
     world : ARCubeWorld
-        Domain giving ``next_aspect``, ``grouped_joint_outcome_probabilities``,
+        Domain giving ``next_aspect``, ``outcome_statistics``, ``row_likelihoods``,
         ``state_likelihood``, ``is_view_action`` and ``step``.
     policy : {"greedy_mi", "lookahead_mi", "random"}, default="greedy_mi"
         ``greedy_mi``: the paper's eq. 6/8, argmax of I(o; z | a).
@@ -182,7 +175,9 @@ class MIPlanner:
         last level reads, for every action and status at once, the posterior
         entropy from the same joint table ``P(o, z | a)`` as eq. 9; a branch
         still unfinished there costs ``1 + H / information_rate``. Ties go to
-        the larger I(o; z | a) (eqs. 8-9).
+        the larger I(o; z | a) (eqs. 8-9). Values within 1e-9 (bits or
+        actions) of the best tie, and a tie goes to the lower action index,
+        whatever the summation order.
         ``random``: a uniformly drawn action, as a baseline.
     entropy_threshold : float, default=0.05
         Stop once the object entropy (bits) falls below this.
@@ -274,15 +269,21 @@ class MIPlanner:
 
     # -------------------------------------------------------- action values
     def information_gains(self, belief, objects=None):
-        """I(o; z | a) in bits for every action (eqs. 8-9), shape (n_actions,)."""
-        # one action at a time: on full-size beliefs this beats the batched
-        # grouped_joint_outcome_probabilities, whose large temporaries miss the cache
+        """I(o; z | a) in bits for every action (eqs. 8-9), shape (n_actions,).
+
+        From the outcome statistics of every action at once
+        (:func:`psrcore.planning.information.information_gains`); equal to the
+        per-action joint tables of eq. 9 up to rounding (within 1e-12 bits at
+        1000 cubes, ``tests/test_planner.py``).
+        """
+        object_entropy = _entropy_bits(belief.sum(axis=1))
         gains = np.empty(self.world.n_actions)
-        for action in range(self.world.n_actions):
-            joint = self.world.joint_outcome_probabilities(
-                action, self.predict(belief, action), objects
+        for actions, probabilities, plogp_sums in self.world.outcome_statistics(
+            belief, objects, per_outcome=False
+        ):
+            gains[actions] = information.information_gains(
+                object_entropy, probabilities[0], plogp_sums[0]
             )
-            gains[action] = _mutual_information_joint(joint)
         return gains
 
     def _action_costs(self, belief, objects, depth):
@@ -291,12 +292,13 @@ class MIPlanner:
         Expectimax over ``depth`` actions: after action ``a`` and status ``z``
         the belief is the Bayes posterior of eq. 7, and a branch ends (cost 0)
         as soon as its object entropy is below ``entropy_threshold``. At the
-        last level the posterior entropy of every status is read straight from
-        the joint table ``P(o, z | a)`` that eq. 9 uses, ``H(o | z, a) =
-        log2 P(z | a) - sum_o P(o, z | a) log2 P(o, z | a) / P(z | a)``, all
-        actions and statuses at once; an unfinished leaf costs the heuristic
-        ``1 + H(o | z, a) / information_rate`` (at least one more action, then
-        ``information_rate`` bits per action).
+        last level the posterior entropy of every status is read from the
+        outcome statistics of eq. 9's joint table ``P(o, z | a)``, ``H(o | z, a)
+        = (ln P(z | a) - S(z | a) / P(z | a)) / ln 2``, for all actions and
+        statuses at once; an unfinished leaf costs the heuristic ``1 + H(o | z,
+        a) / information_rate`` (at least one more action, then
+        ``information_rate`` bits per action). Each level is one batch: every
+        expanded posterior of the level above is a segment of it.
 
         Parameters
         ----------
@@ -310,50 +312,124 @@ class MIPlanner:
         Returns
         -------
         ndarray of shape (n_actions,)
-            Expected cost of each first action.
+            Expected cost of each first action; equal to the recursion one
+            posterior at a time (``psrcore.planning._reference``) up to rounding
+            (within 1e-12 actions, ``tests/test_planner.py``).
         """
-        costs = np.empty(self.world.n_actions)
-        for actions, predicted, joint in self.world.grouped_joint_outcome_probabilities(
-            belief, objects
+        objects = np.arange(belief.shape[0]) if objects is None else np.asarray(objects)
+        segments = np.zeros(belief.shape[0], dtype=np.intp)
+        return self._batch_costs(belief, objects, segments, 1, depth)[0]
+
+    def _batch_costs(self, rows, objects, segments, n_segments, depth):
+        """:meth:`_action_costs` of ``n_segments`` beliefs stacked by rows, (n_segments, n_actions).
+
+        ``segments`` must be non-decreasing (each belief's rows contiguous).
+        """
+        groups = self.world.outcome_statistics(rows, objects, segments, n_segments)
+        entropies = [information.posterior_entropies(p, s) for _, p, s in groups]
+        costs = np.empty((n_segments, self.world.n_actions))
+        if depth == 1:
+            for (actions, probabilities, _), entropy in zip(groups, entropies, strict=True):
+                unfinished = entropy >= self.entropy_threshold
+                heuristic = 1.0 + entropy / self.information_rate
+                costs[:, actions] = 1.0 + (probabilities * unfinished * heuristic).sum(axis=-1)
+            return costs
+        for actions, group_costs in self._expanded_costs(
+            rows, objects, segments, groups, entropies, depth
         ):
-            outcome_probabilities, outcome_entropies = _column_entropies(joint)
-            unfinished = outcome_entropies >= self.entropy_threshold
-            if depth == 1:
-                heuristic = 1.0 + outcome_entropies / self.information_rate
-                costs[actions] = 1.0 + (outcome_probabilities * unfinished * heuristic).sum(axis=1)
-                continue
-            for k, action in enumerate(actions):
-                twin = self._equivalent_action(actions[:k], predicted[:k], action, predicted[k])
-                if twin is not None:
-                    costs[action] = costs[twin]
-                    continue
-                probabilities = outcome_probabilities[k]
-                likely = probabilities >= self.outcome_tolerance
-                value = 0.0
-                for outcome in np.flatnonzero(likely & unfinished[k]):
-                    posterior = predicted[k] * self.world.state_likelihood(action, outcome, objects)
-                    posterior /= posterior.sum()
-                    sub_belief, sub_objects = self._prune(posterior, objects)
-                    value += (
-                        probabilities[outcome]
-                        * self._action_costs(sub_belief, sub_objects, depth - 1).min()
-                    )
-                costs[action] = 1.0 + value / probabilities[likely].sum()
+            costs[:, actions] = group_costs
         return costs
 
-    def _equivalent_action(self, earlier_actions, earlier_predicted, action, predicted):
-        """An earlier view action with the same predicted belief, or None.
+    def _expanded_costs(self, rows, objects, segments, groups, entropies, depth):
+        """1 + E_z[best cost after z] of every action of every group, (actions, costs) pairs.
+
+        The expectation runs over the likely outcomes (renormalised); the
+        unfinished ones are expanded, all posteriors of every group and segment
+        forming the segments of one batch at ``depth - 1``.
+        """
+        n_segments = groups[0][1].shape[0]
+        starts = np.searchsorted(segments, np.arange(n_segments))
+        twins = [self._twin_actions(rows, starts, actions) for actions, _, _ in groups]
+        expanded = [
+            np.nonzero(
+                (probabilities >= self.outcome_tolerance)
+                & (entropy >= self.entropy_threshold)
+                & (twin < 0)[:, :, None]
+            )  # (parent, member, outcome)
+            for (_, probabilities, _), entropy, twin in zip(groups, entropies, twins, strict=True)
+        ]
+        best = self._posterior_costs(
+            rows,
+            objects,
+            starts,
+            segments,
+            np.concatenate([g[0][m] for g, (_, m, _) in zip(groups, expanded, strict=True)]),
+            np.concatenate([z for _, _, z in expanded]),
+            np.concatenate([parent for parent, _, _ in expanded]),
+            depth,
+        )
+        offset, results = 0, []
+        for (actions, probabilities, _), (parent, member, outcome), twin in zip(
+            groups, expanded, twins, strict=True
+        ):
+            n_group = len(actions)
+            value = np.bincount(
+                parent * n_group + member,
+                probabilities[parent, member, outcome] * best[offset : offset + len(parent)],
+                minlength=n_segments * n_group,
+            ).reshape(n_segments, n_group)
+            offset += len(parent)
+            likely = probabilities >= self.outcome_tolerance
+            costs = 1.0 + value / (probabilities * likely).sum(axis=-1)
+            twinned = np.nonzero(twin >= 0)
+            costs[twinned] = costs[twinned[0], twin[twinned]]
+            results.append((actions, costs))
+        return results
+
+    def _posterior_costs(self, rows, objects, starts, segments, action, outcome, parent, depth):
+        """Best cost at ``depth - 1`` of each posterior (eq. 7) after (action, outcome) of a parent.
+
+        The rows of each posterior are its parent's rows moved by the action,
+        times the likelihood of the outcome, pruned to the cubes above
+        ``prune_tolerance`` x its most likely one and renormalised.
+        """
+        if len(parent) == 0:
+            return np.zeros(0)
+        counts = np.diff(np.append(starts, len(segments)))[parent]
+        child = np.repeat(np.arange(len(parent)), counts)
+        first = np.cumsum(counts) - counts
+        row = starts[parent][child] + np.arange(len(child)) - first[child]
+        posterior = rows[row[:, None], self.world._previous_aspect[action[child]]]
+        posterior *= self.world.row_likelihoods(action[child], outcome[child], objects[row])
+        marginal = posterior.sum(axis=1)
+        keep = marginal >= self.prune_tolerance * np.maximum.reduceat(marginal, first)[child]
+        kept = np.bincount(child[keep], marginal[keep], minlength=len(parent))
+        posterior = posterior[keep] / kept[child[keep], None]
+        return self._batch_costs(
+            posterior, objects[row[keep]], child[keep], len(parent), depth - 1
+        ).min(axis=1)
+
+    def _twin_actions(self, rows, starts, actions):
+        """(n_segments, k): an earlier view action of ``actions`` reaching the same belief, or -1.
 
         View actions share one observation model (the (front, top) tags of the
         aspect reached), so two of them that reach the same belief -- e.g. from
         a belief uniform over aspects -- have the same value.
         """
-        if not self.world.is_view_action(action):
-            return None
-        for other, other_predicted in zip(earlier_actions, earlier_predicted, strict=True):
-            if self.world.is_view_action(other) and np.array_equal(other_predicted, predicted):
-                return int(other)
-        return None
+        twins = np.full((len(starts), len(actions)), -1)
+        views = [k for k, action in enumerate(actions) if self.world.is_view_action(action)]
+        if len(views) < 2:
+            return twins
+        ends = np.append(starts[1:], rows.shape[0])
+        previous = self.world._previous_aspect
+        for segment, (start, end) in enumerate(zip(starts, ends, strict=True)):
+            predicted = [rows[start:end, previous[actions[k]]] for k in views]
+            for i, k in enumerate(views):
+                for j in range(i):
+                    if twins[segment, views[j]] < 0 and np.array_equal(predicted[j], predicted[i]):
+                        twins[segment, k] = views[j]
+                        break
+        return twins
 
     def _prune(self, belief, objects):
         """Drop cubes below ``prune_tolerance`` x the most likely one; renormalise."""
@@ -368,18 +444,19 @@ class MIPlanner:
         if self.policy == "random":
             return int(rng.integers(self.world.n_actions))
         if self.policy == "greedy_mi":
-            return int(np.argmax(self.information_gains(belief)))
+            return _first_best(self.information_gains(belief))
         # the policy is deterministic, so a belief met before (every episode
         # starts from the same uniform one) reuses its plan
         key = belief.tobytes()
-        if key in self._plan_cache:
+        if key in self._plan_cache:  # least recently used out: the uniform belief stays
+            self._plan_cache[key] = self._plan_cache.pop(key)
             return self._plan_cache[key]
         sub_belief, sub_objects = self._prune(belief, None)
         costs = self._action_costs(sub_belief, sub_objects, self.lookahead_depth)
         # ties (e.g. equivalent views) go to the most informative next action
-        tied = np.flatnonzero(costs <= costs.min() + 1e-9)
+        tied = np.flatnonzero(costs <= costs.min() + _TIE_TOLERANCE)
         if len(tied) > 1:
-            tied = tied[[np.argmax(self.information_gains(belief)[tied])]]
+            tied = tied[[_first_best(self.information_gains(belief)[tied])]]
         if len(self._plan_cache) >= _PLAN_CACHE_SIZE:
             self._plan_cache.pop(next(iter(self._plan_cache)))
         self._plan_cache[key] = int(tied[0])

@@ -15,7 +15,7 @@ rule bench:
 
 
 rule bench_arcube:
-    """Benchmark: one greedy MI action selection against the plain loop."""
+    """Benchmark: greedy MI and lookahead action selection beside today's code."""
     output:
         "results/bench/arcube_planner.json",
     log:
@@ -34,6 +34,8 @@ rule bench_arcube:
             "--n-objects": ARCUBE["bench"]["n_objects"],
             "--beliefs": ARCUBE["bench"]["beliefs"],
             "--reference-beliefs": ARCUBE["bench"]["reference_beliefs"],
+            "--lookahead-trials": ARCUBE["bench"]["lookahead_trials"],
+            "--entropy-threshold": ARCUBE["entropy_threshold"],
             "--detection-noise": ARCUBE["detection_noise"],
             "--threads": workflow.cores,
         },

@@ -14,8 +14,8 @@ BENCHMARKS = {
         "rule": "bench_arcube",
         "json": "results/bench/arcube_planner.json",
         "metrics": {
-            "seconds": "vectorised.median_s",
-            "target_seconds": "target_median_s",
+            "seconds": "greedy_mi.outcome_statistics.median_s",
+            "target_seconds": "greedy_mi.target_median_s",
             "meets_target": "meets_target",
         },
     },

@@ -155,11 +155,12 @@ properties:
       bench:
         type: object
         additionalProperties: false
-        required: [n_objects, beliefs, reference_beliefs]
+        required: [n_objects, beliefs, reference_beliefs, lookahead_trials]
         properties:
           n_objects: {$ref: "#/$defs/n_objects"}
           beliefs: {type: integer, minimum: 1}
           reference_beliefs: {type: integer, minimum: 1}
+          lookahead_trials: {type: integer, minimum: 1}
 
   compare:
     type: object
