@@ -1,67 +1,128 @@
 """Benchmark of the Drake arm + depth camera world (paper 001, Sec. V): frames per second.
 
-For each image size (64 x 48, the default, and 160 x 120, paper scale here) one world is built
-and ``n_frames`` motor-babbling frames are timed on one core, three ways:
+For each image size (64 x 48, the default, and 160 x 120, paper scale here) ``n_frames``
+motor-babbling frames are timed on one core, four ways:
 
-- ``dynamic``: :meth:`WamWorld.step` as :func:`simulate_babbling` runs it: PD servo, gravity
-  feed-forward, cable stretch, divergence checks, 1/30 s of SAP steps, then a depth render;
+- ``todays_setting``: the world as it rendered before issue 18, in a child process of its own
+  (the setting is per process): Mesa's software renderer (llvmpipe) hands every image to one
+  rasterizer thread per core, and the renderer starts up (VTK pipeline, shader compilation) in
+  the first timed frame;
+- ``dynamic``: :meth:`WamWorld.step` as :func:`simulate_babbling` runs it, rasterizing in the
+  calling thread (``envs_drake.plumbing.render_in_calling_thread``), the renderer started when
+  the world is built (``build_s``): PD servo, gravity feed-forward, cable stretch, divergence
+  checks, 1/30 s of SAP steps, then a depth render;
 - ``physics_only``: the same frames with ``render=False`` (what the renders cost is the
   difference);
 - ``kinematic_reference``: the plain baseline: the true joint angles recorded by the dynamic
-  run are put into the plant with ``SetPositions`` and rendered, no dynamics at all. Its
-  images must equal the dynamic run's bit for bit (same state, same renderer), which the
-  benchmark checks.
+  run are put into the plant with ``SetPositions`` and rendered, no dynamics at all.
 
-The goal is >= 100 dynamic fps at 64 x 48. Wall time depends on what else runs on the machine,
-so the process CPU time and the load average are recorded beside it. The projection gives the
-minutes for the paper's 30,000 frames at 160 x 120 (one job per core, chunks in parallel).
+The images of ``todays_setting`` and ``kinematic_reference`` must equal the dynamic run's bit for
+bit (same states, same renderer): the model is unchanged, only how the renderer runs.
+
+The goal is >= 300 dynamic fps at 64 x 48. Wall time depends on what else runs on the machine,
+so the process CPU time, the preemptions per frame and the load average are recorded beside it.
+The projection gives the minutes for the paper's 30,000 frames at 160 x 120 (one job per core,
+chunks in parallel).
 
 Usage: python benchmarks/bench_wam.py --output results/bench/wam.json
 """
 
 import argparse
+import json
 import os
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
 from envs_drake.wam import MotorBabbler, WamParams, WamWorld
 from psrcore.utils import limit_blas_threads, save_json
 
-TARGET_FPS_SMALL = 100.0
+TARGET_FPS_SMALL = 300.0
 PAPER_FRAMES = 30_000
 SIZES = ((64, 48), (160, 120))
 
 
+def _preemptions():
+    with open("/proc/self/status") as status:
+        for line in status:
+            if line.startswith("nonvoluntary_ctxt_switches"):
+                return int(line.split()[1])
+    return 0
+
+
 def _timed(run, n_frames):
-    wall, cpu = time.perf_counter(), time.process_time()
+    wall, cpu, preempted = time.perf_counter(), time.process_time(), _preemptions()
     result = run()
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-    return result, {"wall_s": wall, "cpu_s": cpu, "fps": n_frames / wall, "cpu_fps": n_frames / cpu}
+    return result, {
+        "wall_s": wall,
+        "cpu_s": cpu,
+        "fps": n_frames / wall,
+        "cpu_fps": n_frames / cpu,
+        "preemptions_per_frame": (_preemptions() - preempted) / n_frames,
+    }
 
 
-def bench_size(params, n_frames):
+class _TodaysWorld(WamWorld):
+    """The world before issue 18: its renderer starts up in the first frame it renders."""
+
+    def _start_renderer(self):
+        pass
+
+
+def _babbling(world, params, n_frames):
+    """Commands drawn from the world's Generator (which then draws the stretch noise)."""
+    babbler = MotorBabbler(params, world.rng, world.is_clear)
+    return np.array([babbler.next_command() for _ in range(n_frames)])
+
+
+def _dynamic(world, commands):
+    world.reset(commands[0])
+    images, positions = [], []
+    for command in commands:
+        images.append(world.step(command))
+        positions.append(world.joint_positions().copy())
+    return np.array(images), np.array(positions)
+
+
+def _todays_setting(params, n_frames, directory):
+    """Child process: time today's setting; images and timing to ``directory``."""
+    world = _TodaysWorld(params)
+    commands = _babbling(world, params, n_frames)
+    (images, _), timing = _timed(lambda: _dynamic(world, commands), n_frames)
+    np.save(Path(directory) / "images.npy", images, allow_pickle=False)
+    (Path(directory) / "timing.json").write_text(json.dumps(timing))
+
+
+def _run_todays_setting(args, width, height):
+    """Today's setting in a child process with llvmpipe's default threads (one per core)."""
+    with tempfile.TemporaryDirectory() as directory:
+        command = [sys.executable, __file__, "--todays-setting", directory]
+        command += ["--size", str(width), str(height), "--n-frames", str(args.n_frames)]
+        command += ["--seed", str(args.seed), "--output", os.devnull]
+        env = {**os.environ, "LP_NUM_THREADS": str(os.cpu_count())}
+        subprocess.run(command, check=True, env=env)
+        timing = json.loads((Path(directory) / "timing.json").read_text())
+        return np.load(Path(directory) / "images.npy", allow_pickle=False), timing
+
+
+def bench_size(params, n_frames, todays_images, todays_timing):
     """Time ``n_frames`` of babbling at one image size; returns a JSON-ready dict."""
     start = time.perf_counter()
-    world = WamWorld(params)
+    world = WamWorld(params)  # its renderer starts here
     build_s = time.perf_counter() - start
-    babbler = MotorBabbler(params, world.rng, world.is_clear)
-    commands = np.array([babbler.next_command() for _ in range(n_frames)])
-
-    def dynamic():
-        world.reset(commands[0])
-        images, positions = [], []
-        for command in commands:
-            images.append(world.step(command))
-            positions.append(world.joint_positions().copy())
-        return np.array(images), np.array(positions)
+    commands = _babbling(world, params, n_frames)
 
     def physics_only():
         world.reset(commands[0])
         for command in commands:
             world.step(command, render=False)
 
-    (images, positions), dynamic_timing = _timed(dynamic, n_frames)
+    (images, positions), dynamic_timing = _timed(lambda: _dynamic(world, commands), n_frames)
     _, physics_timing = _timed(physics_only, n_frames)
     plant, context, arm = world.handles.plant, world.plant_context, world.handles.arm
 
@@ -77,13 +138,16 @@ def bench_size(params, n_frames):
         "image_size": [params.image_width, params.image_height],
         "n_frames": n_frames,
         "time_step_s": params.time_step,
-        "build_s": build_s,
+        "build_s": build_s,  # with the renderer's start-up
+        "todays_setting": todays_timing,
         "dynamic": dynamic_timing,
         "physics_only": physics_timing,
         "kinematic_reference": reference_timing,
-        "render_ms_per_frame": 1e3
-        * (dynamic_timing["wall_s"] - physics_timing["wall_s"])
+        "speedup_over_todays_setting": dynamic_timing["fps"] / todays_timing["fps"],
+        "render_cpu_ms_per_frame": 1e3
+        * (dynamic_timing["cpu_s"] - physics_timing["cpu_s"])
         / n_frames,
+        "todays_images_identical": bool(np.array_equal(images, todays_images)),
         "reference_images_identical": bool(np.array_equal(images, reference_images)),
     }
 
@@ -93,12 +157,22 @@ def main():
     parser.add_argument("--output", required=True, help="JSON file to write")
     parser.add_argument("--n-frames", type=int, default=300)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--todays-setting", help=argparse.SUPPRESS)  # child: output directory
+    parser.add_argument("--size", type=int, nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.todays_setting:
+        width, height = args.size
+        params = WamParams(seed=args.seed, image_width=width, image_height=height)
+        with limit_blas_threads(1):
+            _todays_setting(params, args.n_frames, args.todays_setting)
+        return
     results = []
-    with limit_blas_threads(1):
-        for width, height in SIZES:
-            params = WamParams(seed=args.seed, image_width=width, image_height=height)
-            results.append(bench_size(params, args.n_frames))
+    load_at_start = list(os.getloadavg())
+    for width, height in SIZES:
+        todays_images, todays_timing = _run_todays_setting(args, width, height)
+        params = WamParams(seed=args.seed, image_width=width, image_height=height)
+        with limit_blas_threads(1):
+            results.append(bench_size(params, args.n_frames, todays_images, todays_timing))
     small, paper = results
     wall_minutes = PAPER_FRAMES / paper["dynamic"]["fps"] / 60
     cpu_minutes = PAPER_FRAMES / paper["dynamic"]["cpu_fps"] / 60
@@ -115,6 +189,7 @@ def main():
             "one_core_cpu": cpu_minutes,
             "two_cores_cpu": cpu_minutes / 2,
         },
+        "load_average_at_start": load_at_start,
         "load_average_1min_at_end": os.getloadavg()[0],
         "cpu_count": os.cpu_count(),
     }
@@ -125,7 +200,9 @@ def main():
             f"{width}x{height}: dynamic {result['dynamic']['fps']:.0f} fps"
             f" (cpu {result['dynamic']['cpu_fps']:.0f}), physics only"
             f" {result['physics_only']['fps']:.0f}, kinematic reference"
-            f" {result['kinematic_reference']['fps']:.0f}"
+            f" {result['kinematic_reference']['fps']:.0f}, today's setting"
+            f" {result['todays_setting']['fps']:.0f}"
+            f" (cpu {result['todays_setting']['cpu_fps']:.0f})"
         )
     print(
         f"30,000 frames at 160x120: {wall_minutes:.1f} min wall on one core"

@@ -21,6 +21,7 @@ constructor takes that dict back (``InHandParams(**metadata)`` equals the origin
 
 import dataclasses
 import json
+import os
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -54,6 +55,20 @@ def model_path(filename):
     if not path.is_file():
         raise FileNotFoundError(f"no model file {filename!r} in {MODELS_DIR}")
     return str(path)
+
+
+def render_in_calling_thread():
+    """Have Mesa's software renderer rasterize in the thread that renders.
+
+    Without a GPU, VTK renders through Mesa's llvmpipe, which starts one rasterizer thread per
+    core and hands every image to them. For the workbench's small depth images that costs more
+    than it saves (about 5 preemptions per frame at 64 x 48 against 1), and a job that
+    declares one thread would run three (``snakemake --cores N`` oversubscribed). Sets
+    ``LP_NUM_THREADS=0`` unless the environment already sets it; it takes effect for the
+    first render context of the process, so call it before building a world that renders.
+    The images are the same bit for bit (``benchmarks/bench_wam.py`` checks).
+    """
+    os.environ.setdefault("LP_NUM_THREADS", "0")
 
 
 def check_finite_state(plant, plant_context, where):

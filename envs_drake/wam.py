@@ -59,6 +59,7 @@ from envs_drake.plumbing import (
     is_count,
     model_path,
     params_metadata,
+    render_in_calling_thread,
 )
 from envs_drake.wam_babbling import CableStretch, MotorBabbler
 from envs_drake.wam_params import (
@@ -177,6 +178,7 @@ def build_wam_world(params):
     -------
     WamHandles
     """
+    render_in_calling_thread()
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(params.plant, builder)
     scene_graph.AddRenderer(_RENDERER, MakeRenderEngineVtk(RenderEngineVtkParams()))
@@ -320,6 +322,16 @@ class WamWorld:
         self._saturated_frames = np.zeros(N_JOINTS, dtype=int)
         self._simulator.Initialize()
         self.reset(np.zeros(N_JOINTS))
+        self._start_renderer()
+
+    def _start_renderer(self):
+        """Render once, so the renderer's one-time start-up is part of the build.
+
+        The first depth image of a world sets up the VTK pipeline and has Mesa compile its
+        shaders (llvmpipe, ~0.1 s with a warm shader cache, seconds with a cold one); every
+        later frame costs ~1 ms at 64 x 48. Rendering reads the state and changes nothing.
+        """
+        self.observe()
 
     @property
     def plant_context(self):

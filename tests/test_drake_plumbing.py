@@ -158,3 +158,12 @@ def test_the_schema_lists_the_fields_of_the_world_dataclasses(experiment, params
         fields = dataclasses.fields(value) if dataclasses.is_dataclass(value) else ()
         names = [f.name for f in fields] or list(value)
         assert world["properties"][key]["propertyNames"]["enum"] == names
+
+
+def test_renderer_rasterizes_in_the_calling_thread_unless_told_otherwise(monkeypatch):
+    monkeypatch.delenv("LP_NUM_THREADS", raising=False)
+    build_wam_world(WamParams(seed=0, **SMALL_IMAGE))
+    assert plumbing.os.environ["LP_NUM_THREADS"] == "0"
+    monkeypatch.setenv("LP_NUM_THREADS", "3")
+    plumbing.render_in_calling_thread()
+    assert plumbing.os.environ["LP_NUM_THREADS"] == "3"  # the user's setting wins

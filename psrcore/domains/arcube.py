@@ -272,7 +272,10 @@ class ARCubeWorld:
         # binary status: flipped with probability eps; GRASP converges on every cube
         binary = ~view
         tag = self._tracked_tags[actions[binary]]
-        converged = self._visible[objects[binary], :, np.maximum(tag, 0)] | (tag < 0)[:, None]
+        visible = self._visible.reshape(-1, N_TAGS)  # (n_objects * 24, 13), flat takes
+        flat = (objects[binary] * self.n_aspects)[:, None] + np.arange(self.n_aspects)
+        converged = visible.ravel().take(flat * N_TAGS + np.maximum(tag, 0)[:, None])
+        converged |= (tag < 0)[:, None]
         status = outcomes[binary][:, None] == converged
         likelihood[binary] = np.where(status, 1.0 - epsilon, epsilon)
         return likelihood

@@ -399,7 +399,10 @@ class MIPlanner:
         child = np.repeat(np.arange(len(parent)), counts)
         first = np.cumsum(counts) - counts
         row = starts[parent][child] + np.arange(len(child)) - first[child]
-        posterior = rows[row[:, None], self.world._previous_aspect[action[child]]]
+        n_aspects = rows.shape[1]  # flat take: a 2-D fancy index is several times slower
+        posterior = rows.ravel().take(
+            (row * n_aspects)[:, None] + self.world._previous_aspect[action[child]]
+        )
         posterior *= self.world.row_likelihoods(action[child], outcome[child], objects[row])
         marginal = posterior.sum(axis=1)
         keep = marginal >= self.prune_tolerance * np.maximum.reduceat(marginal, first)[child]
