@@ -9,6 +9,7 @@ from psrcore.planning._reference import (
     action_costs_recursive,
     information_gains_loop,
     information_gains_per_action,
+    select_action_reference,
 )
 from psrcore.planning.belief import MIPlanner, entropy, run_trials
 
@@ -209,3 +210,18 @@ def test_trials_are_reproducible(world):
 def test_bad_planner_parameters(world, kwargs, match):
     with pytest.raises(ValueError, match=match):
         MIPlanner(world, **kwargs)
+
+
+@pytest.mark.parametrize("policy", ["greedy_mi", "lookahead_mi"])
+def test_episodes_equal_those_of_the_reference_code(policy, monkeypatch):
+    """Same presentations, same actions and statuses as the code before the outcome statistics."""
+    world = ARCubeWorld(30, detection_noise=0.05, random_state=3)
+    planner = MIPlanner(world, policy=policy, entropy_threshold=0.01)
+    fast = run_trials(world, planner, 4, seed=2)
+    monkeypatch.setattr(
+        planner, "select_action", lambda belief, rng: select_action_reference(planner, belief)
+    )
+    reference = run_trials(world, planner, 4, seed=2)
+    for (o1, r1), (o2, r2) in zip(fast, reference, strict=True):
+        assert o1 == o2 and r1.actions == r2.actions and r1.outcomes == r2.outcomes
+        np.testing.assert_allclose(r1.entropies, r2.entropies, rtol=0, atol=1e-12)

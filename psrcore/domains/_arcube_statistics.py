@@ -24,8 +24,8 @@ So one matrix product gives every distinct value, one ``log`` pass their
 ``p ln p``, and the column sums are the per-cube values scattered to the tags of
 each cube by inclusion-exclusion over the four cases above (``np.bincount``).
 The sums run in another order than over the dense table; both agree to
-rounding (``tests/test_arcube_statistics.py`` bounds the difference by 1e-14
-absolute on beliefs of up to 1000 cubes).
+rounding (``tests/test_arcube_domain.py`` bounds the difference by 1e-13
+absolute on normalised beliefs).
 """
 
 import numpy as np
@@ -36,6 +36,13 @@ _CHUNK = 512  # rows per pass: the temporaries of one pass stay in cache
 # axis of each per-belief sum that runs over beliefs (segments)
 _SEGMENT_AXIS = {"per_belief": 1, "binary": 1, "view_mass": 0, "view_plogp": 0, "view_tags": 1}
 _N_STATS = 4  # per-belief sums: mass, p ln p of delta^2 m, epsilon m, (1 - epsilon) m
+
+
+def _bins(table, segments, n_segments, stride):
+    """Bins ``segment * stride + table`` of each row (``table`` as it is for one belief)."""
+    if n_segments == 1:
+        return table
+    return table + (segments * stride).reshape(-1, *(1,) * (table.ndim - 1))
 
 
 class FactoredStatistics:
@@ -61,24 +68,22 @@ class FactoredStatistics:
         delta = epsilon / (n_tags - 1)
         alpha = 1.0 - epsilon - delta
         self.epsilon, self.delta, self.alpha = epsilon, delta, alpha
-        self.face_tags = world.object_tags
-        self.face_tag_pairs = (
-            world.object_tags[:, :, None] * n_tags + world.object_tags[:, None, :]
-        ).reshape(world.n_objects, n_faces * n_faces)
-        # tag pair (front, top) read after each view action from each aspect before it
+        self.face_tags = world.object_tags  # (n_objects, 6)
+        # bins of view action k: k * 169 + tag pair (segment offsets added per row), per cube
         after = world.next_aspect[self.view_actions]  # (n_views, 24)
-        self.view_tag_pairs = (
-            world.front_tags[:, after] * n_tags + world.top_tags[:, after]
+        view_offsets = (n_tags * n_tags) * np.arange(len(after))[None, :, None]
+        # the pair (front, top) read after each view action from each aspect before it
+        self.read_pair_table = (
+            world.front_tags[:, after] * n_tags + world.top_tags[:, after] + view_offsets
         )  # (n_objects, n_views, 24)
-        self._build_value_matrix(len(after), after, front_face, top_face)
-        # bins of view action k: k * 169 + tag pair (segment offsets added per row)
-        n_views = len(after)
-        view_offsets = (n_tags * n_tags) * np.arange(n_views)
-        self.read_pair_table = self.view_tag_pairs + view_offsets[None, :, None]
-        self.pair_table = self.face_tag_pairs[:, None, :] + view_offsets[None, :, None]
+        face_tag_pairs = (
+            world.object_tags[:, :, None] * n_tags + world.object_tags[:, None, :]
+        ).reshape(world.n_objects, 1, n_faces * n_faces)
+        self.pair_table = face_tag_pairs + view_offsets  # (n_objects, n_views, 36)
         self.view_tag_table = (
-            self.face_tags[:, None, :] + n_tags * np.arange(n_views)[None, :, None]
-        )
+            self.face_tags[:, None, :] + n_tags * np.arange(len(after))[None, :, None]
+        )  # (n_objects, n_views, 6)
+        self._build_value_matrix(len(after), after, front_face, top_face)
 
     def _build_value_matrix(self, n_views, after, front_face, top_face):
         """``values = belief @ matrix``: every distinct table entry of every cube, linear in b."""
@@ -137,7 +142,8 @@ class FactoredStatistics:
         """See ``ARCubeWorld.outcome_statistics``."""
         belief = np.asarray(belief, dtype=float)
         n_rows = belief.shape[0]
-        objects = np.arange(n_rows) if objects is None else np.asarray(objects)
+        # row i is cube i (one full belief): the lookup tables are used as they are, no gathers
+        objects = None if objects is None else np.asarray(objects)
         segments = np.zeros(n_rows, dtype=np.intp) if segments is None else np.asarray(segments)
         sums = {}
         for start in range(0, n_rows, _CHUNK):
@@ -146,7 +152,11 @@ class FactoredStatistics:
             first = segments[rows][0]
             n_local = segments[rows][-1] - first + 1
             chunk = self._sums(
-                belief[rows], objects[rows], segments[rows] - first, n_local, per_outcome
+                belief[rows],
+                rows if objects is None else objects[rows],
+                segments[rows] - first,
+                n_local,
+                per_outcome,
             )
             for key, local in chunk.items():
                 axis = _SEGMENT_AXIS[key]
@@ -177,7 +187,7 @@ class FactoredStatistics:
                 minlength=_N_STATS * n_segments,
             ).reshape(_N_STATS, n_segments)
         }
-        tag_index = (segments[:, None] * n_tags + self.face_tags[objects]).ravel()
+        tag_index = _bins(self.face_tags[objects], segments, n_segments, n_tags).ravel()
         sums["binary"] = np.concatenate(
             [
                 np.bincount(tag_index, weights.ravel(), minlength=n_segments * n_tags)
@@ -191,9 +201,8 @@ class FactoredStatistics:
         # P of a view action: delta^2 M + alpha delta (R[z_f] + C[z_t]) + alpha^2 W, with W
         # the belief mass reading each tag pair after the move (R, C its row/column sums)
         n_view_bins = n_views * n_tags**2
-        segment_offsets = (segments * n_view_bins)[:, None, None]
         sums["view_mass"] = np.bincount(
-            (self.read_pair_table[objects] + segment_offsets).ravel(),
+            _bins(self.read_pair_table[objects], segments, n_segments, n_view_bins).ravel(),
             np.broadcast_to(belief[:, None, :], (n_rows, n_views, belief.shape[1])).ravel(),
             minlength=n_segments * n_view_bins,
         ).reshape(n_segments, n_views, n_tags**2)
@@ -214,12 +223,12 @@ class FactoredStatistics:
         corrections -= h_row[..., :, None]
         corrections -= h_col[..., None, :]
         sums["view_plogp"] = np.bincount(
-            (self.pair_table[objects] + segment_offsets).ravel(),
+            _bins(self.pair_table[objects], segments, n_segments, n_view_bins).ravel(),
             corrections.ravel(),
             minlength=n_segments * n_view_bins,
         ).reshape(n_segments, n_views, n_tags**2)
-        view_tag_index = (
-            self.view_tag_table[objects] + (segments * n_views * n_tags)[:, None, None]
+        view_tag_index = _bins(
+            self.view_tag_table[objects], segments, n_segments, n_views * n_tags
         ).ravel()
         sums["view_tags"] = np.stack(
             [

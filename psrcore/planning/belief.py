@@ -245,6 +245,7 @@ class MIPlanner:
         self.information_rate = information_rate
         self._plan_cache = {}  # bytes of a belief -> lookahead_mi action
         self._keeps_aspect = np.all(world.next_aspect == np.arange(world.n_aspects), axis=1)
+        self._previous_aspect = np.argsort(world.next_aspect, axis=1)  # inverse permutations
 
     # --------------------------------------------------------------- beliefs
     def initial_belief(self):
@@ -401,7 +402,7 @@ class MIPlanner:
         row = starts[parent][child] + np.arange(len(child)) - first[child]
         n_aspects = rows.shape[1]  # flat take: a 2-D fancy index is several times slower
         posterior = rows.ravel().take(
-            (row * n_aspects)[:, None] + self.world._previous_aspect[action[child]]
+            (row * n_aspects)[:, None] + self._previous_aspect[action[child]]
         )
         posterior *= self.world.row_likelihoods(action[child], outcome[child], objects[row])
         marginal = posterior.sum(axis=1)
@@ -424,7 +425,7 @@ class MIPlanner:
         if len(views) < 2:
             return twins
         ends = np.append(starts[1:], rows.shape[0])
-        previous = self.world._previous_aspect
+        previous = self._previous_aspect
         for segment, (start, end) in enumerate(zip(starts, ends, strict=True)):
             predicted = [rows[start:end, previous[actions[k]]] for k in views]
             for i, k in enumerate(views):
