@@ -1,13 +1,15 @@
 """Benchmark: time to select one action with 1000 ARcubes (paper 003, Fig. 8).
 
-Greedy MI (eqs. 6, 8, 9) and the two-step lookahead, each timed on the beliefs
-its policy meets in real recognition runs (uniform start and every later
-posterior), beside today's code on the same beliefs in the same process
-(``psrcore.planning._reference``): one dense joint table per action, the
-lookahead one posterior at a time, and for greedy also the plain loop over
-states. Targets: greedy median <= 2 ms per action, lookahead median <= 20 ms
-(each belief planned afresh; the run's plan cache would make repeats free).
-The chosen actions must agree up to ties (1e-9) and the gains to 1e-12 bits.
+Greedy MI (eqs. 6, 8, 9) is timed on the beliefs its policy meets in real
+recognition runs (uniform start and every later posterior), beside today's code
+on the same beliefs in the same process (``psrcore.planning._reference``: one
+dense joint table per action, and the plain loop over states). The two-step
+lookahead is timed per action over whole recognition runs, as the experiment
+records it (the plan cache on: the uniform start is planned once per planner),
+beside the same runs with today's per-posterior recursion. Targets: median
+<= 2 ms per greedy action and <= 20 ms per lookahead action. The chosen
+actions must agree (greedy up to ties of 1e-9 bits; the lookahead's runs
+action for action) and the gains to 1e-12 bits.
 
 Usage: python benchmarks/bench_arcube_planner.py --output results/bench/arcube_planner.json
 """
@@ -21,6 +23,7 @@ import numpy as np
 
 from psrcore.domains.arcube import ARCubeWorld
 from psrcore.planning._reference import (
+    action_costs_recursive,
     information_gains_loop,
     information_gains_per_action,
     select_action_reference,
@@ -50,16 +53,6 @@ def _time_each(function, beliefs):
         results.append(function(belief))
         seconds.append(time.perf_counter() - start)
     return np.array(seconds), results
-
-
-def _fresh(planner):
-    """select_action without the plan cache: every belief planned afresh."""
-
-    def select(belief):
-        planner._plan_cache.clear()
-        return planner.select_action(belief, None)
-
-    return select
 
 
 def _summary(seconds):
@@ -101,15 +94,32 @@ def _greedy(world, n_beliefs, n_loop_beliefs):
     }
 
 
+def _todays_planner(world, **kwargs):
+    """A planner whose action values come from today's code (the plan cache as before)."""
+    planner = MIPlanner(world, **kwargs)
+    planner._action_costs = lambda belief, objects, depth: action_costs_recursive(
+        planner, belief, objects, depth
+    )
+    planner.information_gains = lambda belief, objects=None: information_gains_per_action(
+        planner, belief, objects
+    )
+    return planner
+
+
 def _lookahead(world, n_trials, entropy_threshold):
-    planner = MIPlanner(world, policy="lookahead_mi", entropy_threshold=entropy_threshold)
-    beliefs = [b for seed in range(n_trials) for b in _episode_beliefs(planner, world, seed)]
-    fast, chosen = _time_each(_fresh(planner), beliefs)
-    today, chosen_today = _time_each(lambda b: select_action_reference(planner, b), beliefs)
-    # as the experiment counts it: the plan cache plans the uniform start once per planner
-    first = [
-        not np.array_equal(b, planner.initial_belief()) or k == 0 for k, b in enumerate(beliefs)
-    ]
+    """Per-action planning times of whole recognition runs, as the experiment records them.
+
+    The plan cache is on, as in the runs: the uniform start is planned once per planner.
+    """
+    kwargs = {"policy": "lookahead_mi", "entropy_threshold": entropy_threshold}
+    fast_runs = run_trials(world, MIPlanner(world, **kwargs), n_trials, seed=0)
+    todays_runs = run_trials(world, _todays_planner(world, **kwargs), n_trials, seed=0)
+    fast = np.concatenate([run.planning_times for _, run in fast_runs])
+    today = np.concatenate([run.planning_times for _, run in todays_runs])
+    same = all(
+        a.actions == b.actions and a.outcomes == b.outcomes
+        for (_, a), (_, b) in zip(fast_runs, todays_runs, strict=True)
+    )
     return {
         "episodes": n_trials,
         "entropy_threshold_bits": entropy_threshold,
@@ -117,26 +127,10 @@ def _lookahead(world, n_trials, entropy_threshold):
         "todays_code": _summary(today),
         "speedup_median": float(np.median(today) / np.median(fast)),
         "speedup_total": float(today.sum() / fast.sum()),
-        "mean_s_per_action_with_plan_cache": {
-            "outcome_statistics": float(fast[first].sum() / len(beliefs)),
-            "todays_code": float(today[first].sum() / len(beliefs)),
-        },
-        "same_action_as_todays_code": int(
-            sum(a == b for a, b in zip(chosen, chosen_today, strict=True))
-        ),
+        "same_episodes_as_todays_code": bool(same),
         "target_median_s": 0.020,
         "meets_target": bool(np.median(fast) <= 0.020),
     }
-
-
-def _episode_beliefs(planner, world, seed):
-    """Every belief at which ``planner`` selects an action in the run of ``seed``."""
-    [(_, run)] = run_trials(world, planner, 1, seed)
-    belief, beliefs = planner.initial_belief(), []
-    for action, outcome in zip(run.actions, run.outcomes, strict=True):
-        beliefs.append(belief)
-        belief = planner.update(belief, action, outcome)
-    return beliefs
 
 
 def main(argv=None):

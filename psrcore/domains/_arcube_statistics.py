@@ -218,10 +218,8 @@ class FactoredStatistics:
         n_faces = self.n_faces
         h_row = h[:, s["row"]].reshape(n_rows, n_views, n_faces)
         h_col = h[:, s["col"]].reshape(n_rows, n_views, n_faces)
-        corrections = h[:, s["block"]].reshape(n_rows, n_views, n_faces, n_faces)
-        corrections += h_base[:, :, None, None]
-        corrections -= h_row[..., :, None]
-        corrections -= h_col[..., None, :]
+        rest = h_row[..., :, None] + (h_col - h_base[:, :, None])[..., None, :]  # one broadcast
+        corrections = h[:, s["block"]].reshape(n_rows, n_views, n_faces, n_faces) - rest
         sums["view_plogp"] = np.bincount(
             _bins(self.pair_table[objects], segments, n_segments, n_view_bins).ravel(),
             corrections.ravel(),
