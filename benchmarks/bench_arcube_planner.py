@@ -1,27 +1,39 @@
-"""Benchmark: time to select one greedy-MI action with 1000 ARcubes (paper 003, Fig. 8).
+"""Benchmark: time to select one action with 1000 ARcubes (paper 003, Fig. 8).
 
-The paper's Python planner took 2.29 s per action with 1000 objects; the target
-here is a median <= 20 ms. Beliefs are those met in real recognition runs
-(uniform start and every later posterior). The vectorised planner and the
-plain loop-over-states reference (psrcore.planning._reference) run on the same
-beliefs in the same process, so their ratio is honest; their gains must agree.
+Greedy MI (eqs. 6, 8, 9) is timed on the beliefs its policy meets in real
+recognition runs (uniform start and every later posterior), beside today's code
+on the same beliefs in the same process (``psrcore.planning._reference``: one
+dense joint table per action, and the plain loop over states). The two-step
+lookahead is timed per action over whole recognition runs, as the experiment
+records it (the plan cache on: the uniform start is planned once per planner),
+beside the same runs with today's per-posterior recursion. Targets: median
+<= 2 ms per greedy action and <= 20 ms per lookahead action. The chosen
+actions must agree (greedy up to ties of 1e-9 bits; the lookahead's runs
+action for action) and the gains to 1e-12 bits.
 
 Usage: python benchmarks/bench_arcube_planner.py --output results/bench/arcube_planner.json
 """
 
 import argparse
+import os
 import platform
 import time
 
 import numpy as np
 
 from psrcore.domains.arcube import ARCubeWorld
-from psrcore.planning._reference import information_gains_loop
+from psrcore.planning._reference import (
+    action_costs_recursive,
+    information_gains_loop,
+    information_gains_per_action,
+    select_action_reference,
+)
 from psrcore.planning.belief import MIPlanner, run_trials
 from psrcore.utils import limit_blas_threads, save_json
 
 
 def _beliefs_from_runs(planner, world, n_beliefs, seed=0):
+    """The first ``n_beliefs`` beliefs met by ``planner`` in runs of seeds seed, seed + 1, ..."""
     beliefs, trial = [], 0
     while len(beliefs) < n_beliefs:
         [(_, run)] = run_trials(world, planner, 1, seed + trial)
@@ -35,57 +47,118 @@ def _beliefs_from_runs(planner, world, n_beliefs, seed=0):
 
 
 def _time_each(function, beliefs):
-    seconds = []
+    seconds, results = [], []
     for belief in beliefs:
         start = time.perf_counter()
-        result = function(belief)
+        results.append(function(belief))
         seconds.append(time.perf_counter() - start)
-    return np.array(seconds), result
+    return np.array(seconds), results
+
+
+def _summary(seconds):
+    return {
+        "beliefs": len(seconds),
+        "median_s": float(np.median(seconds)),
+        "mean_s": float(np.mean(seconds)),
+        "max_s": float(np.max(seconds)),
+    }
+
+
+def _greedy(world, n_beliefs, n_loop_beliefs):
+    planner = MIPlanner(world, policy="greedy_mi")
+    beliefs = _beliefs_from_runs(planner, world, n_beliefs)
+    planner.select_action(beliefs[0], None)  # warm-up
+    fast, chosen = _time_each(lambda b: planner.select_action(b, None), beliefs)
+    today, chosen_today = _time_each(lambda b: select_action_reference(planner, b), beliefs)
+    loop, _ = _time_each(
+        lambda b: int(np.argmax(information_gains_loop(world, b))), beliefs[:n_loop_beliefs]
+    )
+    gains = [
+        (planner.information_gains(b), information_gains_per_action(planner, b)) for b in beliefs
+    ]
+    return {
+        "outcome_statistics": _summary(fast),
+        "todays_code": _summary(today),
+        "loop_over_states": _summary(loop),
+        "speedup_median": float(np.median(today) / np.median(fast)),
+        "max_abs_gain_difference_bits": max(float(np.abs(a - b).max()) for a, b in gains),
+        # the reference's gain of the chosen action below its best (0: same choice up to ties)
+        "max_chosen_gain_shortfall_bits": max(
+            float(ref.max() - ref[a]) for a, (_, ref) in zip(chosen, gains, strict=True)
+        ),
+        "same_action_as_todays_code": int(
+            sum(a == b for a, b in zip(chosen, chosen_today, strict=True))
+        ),
+        "target_median_s": 0.002,
+        "meets_target": bool(np.median(fast) <= 0.002),
+    }
+
+
+def _todays_planner(world, **kwargs):
+    """A planner whose action values come from today's code (the plan cache as before)."""
+    planner = MIPlanner(world, **kwargs)
+    planner._action_costs = lambda belief, objects, depth: action_costs_recursive(
+        planner, belief, objects, depth
+    )
+    planner.information_gains = lambda belief, objects=None: information_gains_per_action(
+        planner, belief, objects
+    )
+    return planner
+
+
+def _lookahead(world, n_trials, entropy_threshold):
+    """Per-action planning times of whole recognition runs, as the experiment records them.
+
+    The plan cache is on, as in the runs: the uniform start is planned once per planner.
+    """
+    kwargs = {"policy": "lookahead_mi", "entropy_threshold": entropy_threshold}
+    fast_runs = run_trials(world, MIPlanner(world, **kwargs), n_trials, seed=0)
+    todays_runs = run_trials(world, _todays_planner(world, **kwargs), n_trials, seed=0)
+    fast = np.concatenate([run.planning_times for _, run in fast_runs])
+    today = np.concatenate([run.planning_times for _, run in todays_runs])
+    same = all(
+        a.actions == b.actions and a.outcomes == b.outcomes
+        for (_, a), (_, b) in zip(fast_runs, todays_runs, strict=True)
+    )
+    return {
+        "episodes": n_trials,
+        "entropy_threshold_bits": entropy_threshold,
+        "outcome_statistics": _summary(fast),
+        "todays_code": _summary(today),
+        "speedup_median": float(np.median(today) / np.median(fast)),
+        "speedup_total": float(today.sum() / fast.sum()),
+        "same_episodes_as_todays_code": bool(same),
+        "target_median_s": 0.020,
+        "meets_target": bool(np.median(fast) <= 0.020),
+    }
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n-objects", type=int, default=1000)
     parser.add_argument("--beliefs", type=int, default=20)
-    parser.add_argument("--reference-beliefs", type=int, default=3)
+    parser.add_argument("--reference-beliefs", type=int, default=3)  # loop over states
+    parser.add_argument("--lookahead-trials", type=int, default=2)
+    parser.add_argument("--entropy-threshold", type=float, default=0.01)
     parser.add_argument("--detection-noise", type=float, default=0.05)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--output", required=True)
     args = parser.parse_args(argv)
 
     world = ARCubeWorld(args.n_objects, detection_noise=args.detection_noise, random_state=0)
-    planner = MIPlanner(world, policy="greedy_mi")
     with limit_blas_threads(args.threads):
-        beliefs = _beliefs_from_runs(planner, world, args.beliefs)
-        planner.select_action(beliefs[0], None)  # warm-up
-        fast, _ = _time_each(lambda b: planner.select_action(b, None), beliefs)
-        subset = beliefs[: args.reference_beliefs]
-        reference, _ = _time_each(
-            lambda b: int(np.argmax(information_gains_loop(world, b))), subset
-        )
-        max_gain_error = max(
-            float(np.abs(planner.information_gains(b) - information_gains_loop(world, b)).max())
-            for b in subset[:1]
-        )
+        greedy = _greedy(world, args.beliefs, args.reference_beliefs)
+        lookahead = _lookahead(world, args.lookahead_trials, args.entropy_threshold)
     result = {
         "benchmark": "arcube_select_action",
         "n_objects": args.n_objects,
         "n_states": world.n_objects * world.n_aspects,
         "n_actions": world.n_actions,
-        "vectorised": {
-            "beliefs": len(fast),
-            "median_s": float(np.median(fast)),
-            "max_s": float(fast.max()),
-        },
-        "reference_loop": {
-            "beliefs": len(reference),
-            "median_s": float(np.median(reference)),
-        },
-        "speedup_median": float(np.median(reference) / np.median(fast)),
-        "max_abs_gain_difference_bits": max_gain_error,
-        "target_median_s": 0.020,
-        "meets_target": bool(np.median(fast) <= 0.020),
+        "greedy_mi": greedy,
+        "lookahead_mi": lookahead,
+        "meets_target": greedy["meets_target"] and lookahead["meets_target"],
         "paper_s": 2.29,
+        "load_average": list(os.getloadavg()),
         "machine": {"python": platform.python_version(), "processor": platform.machine()},
     }
     save_json(args.output, result)
