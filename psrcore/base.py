@@ -19,7 +19,9 @@ and the rest is built on those three once, in :class:`SequenceModel`:
 ``filter_many(trajectories)``                   list of those, batched over sequences
 ``filter_predict(trajectory, **options)``       row t predicts o_t from a_t and o_<t
 ``filter_predictors(trajectory, predictors)``   the same for several option sets at once
+``filter_predictors_many(trajectories, ...)``   that for many sequences at once (batched)
 ``predict_sequence(state, actions, **options)`` predictions from actions alone
+``predict_sequence_many(states, actions, ...)`` that from many states, several option sets
 ==============================================  ===========================================
 
 Models with discrete observations or observation centres also give
@@ -34,7 +36,9 @@ boolean per step (``update``: one bool) saying whether the step restarted.
 Subclasses implement the hooks ``initial_state``, ``_propagate``,
 ``_predict_from_prior``, ``_condition``, ``_marginalise`` and ``_check_state``, and may
 override ``_step_context`` (a context entered around every public call and loop) and the
-loops with faster equivalents.
+loops with faster equivalents. The ``*_many`` forms here loop over the sequences; a model
+that batches them (all sequences advancing one step at a time as matrix products) states in
+its docstring how far its results may differ from this per-sequence loop.
 """
 
 import contextlib
@@ -328,3 +332,74 @@ class SequenceModel(ABC):
                 predictions.append(self._predict_from_prior(prior, **options))
                 state = self._marginalise(prior)
         return np.array(predictions)
+
+    # ------------------------------------------------------------ batches of sequences
+    def filter_predictors_many(
+        self, trajectories, predictors, *, states=None, on_invalid="raise", return_restarts=False
+    ):
+        """:meth:`filter_predictors` of every trajectory; models batch it.
+
+        Parameters
+        ----------
+        trajectories : list of Trajectory
+        predictors : dict of name to dict
+            Keyword options of :meth:`predict_from_prior` per predictor.
+        states : ndarray of shape (n_sequences, n_state), optional
+            Start state of each sequence; default :meth:`initial_state` for all.
+        on_invalid, return_restarts
+            As in :meth:`filter`.
+
+        Returns
+        -------
+        predictions : dict of name to list of ndarray of shape (n_steps_i, n_features)
+        states : ndarray of shape (n_sequences, n_state)
+            The state after each sequence's last step.
+        restarted : list of ndarray of bool of shape (n_steps_i,)
+            Only if ``return_restarts``.
+        """
+        trajectories = as_trajectory_list(trajectories)
+        starts = self._start_states(states, len(trajectories))
+        results = [
+            self.filter_predictors(
+                trajectory, predictors, state=start, on_invalid=on_invalid, return_restarts=True
+            )
+            for trajectory, start in zip(trajectories, starts, strict=True)
+        ]
+        predictions = {name: [r[0][name] for r in results] for name in predictors}
+        ends = np.stack([np.asarray(r[1], dtype=np.float64) for r in results])
+        return _with_restarts((predictions, ends), [r[2] for r in results], return_restarts)
+
+    def predict_sequence_many(self, states, actions, predictors):
+        """:meth:`predict_sequence` from each of ``states`` for several predictors.
+
+        Parameters
+        ----------
+        states : ndarray of shape (n_sequences, n_state)
+        actions : list of array-like, one per state
+            The actions of each sequence (its observations are not known).
+        predictors : dict of name to dict
+            Keyword options of :meth:`predict_from_prior` per predictor.
+
+        Returns
+        -------
+        dict of name to list of ndarray of shape (n_actions_i, n_features)
+        """
+        states = self._start_states(states, len(actions))
+        return {
+            name: [
+                self.predict_sequence(state, sequence, **options)
+                for state, sequence in zip(states, actions, strict=True)
+            ]
+            for name, options in predictors.items()
+        }
+
+    def _start_states(self, states, n_sequences):
+        """``states`` checked row by row, or the initial state for each of ``n_sequences``."""
+        if states is None:
+            return np.tile(self.initial_state(), (n_sequences, 1))
+        states = np.asarray(states, dtype=np.float64)
+        if states.ndim != 2 or len(states) != n_sequences:
+            raise InvalidStateError(
+                f"states must have shape (n_sequences={n_sequences}, n_state), got {states.shape}"
+            )
+        return np.stack([self._check_state(state) for state in states])

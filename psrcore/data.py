@@ -101,6 +101,21 @@ def as_trajectory_list(trajectories):
     return trajectories
 
 
+def stack_padded(arrays):
+    """Arrays of shape (n_i, ...) stacked into (n_arrays, max n_i, ...), zero-padded.
+
+    The batched filters (``filter_many`` and the ``*_many`` forms of :mod:`psrcore.base`)
+    step all sequences at once on the rows ``t < n_i``.
+    """
+    arrays = [np.asarray(array) for array in arrays]
+    longest = max((len(array) for array in arrays), default=0)
+    first = arrays[0]
+    padded = np.zeros((len(arrays), longest, *first.shape[1:]), dtype=first.dtype)
+    for row, array in enumerate(arrays):
+        padded[row, : len(array)] = array
+    return padded
+
+
 @dataclass(frozen=True)
 class Windows:
     """Training sequences of the suffix algorithm: windows of ``2 m`` steps.

@@ -73,7 +73,7 @@ from sklearn.utils.validation import check_is_fitted
 from threadpoolctl import ThreadpoolController
 
 from psrcore.base import SequenceModel, check_on_invalid
-from psrcore.data import as_trajectory_list
+from psrcore.data import as_trajectory_list, stack_padded
 from psrcore.exceptions import InvalidStateError, UnseenActionError
 from psrcore.kernels import GaussianKernel, incomplete_cholesky, subsample_median_bandwidth
 from psrcore.utils.random import check_random_state
@@ -83,6 +83,7 @@ __all__ = ["HSEPSR"]
 
 MODES = ("expected", "map")
 _VANISHING = 1e-12
+_MAP_HEAD = 256  # columns of L_O in the batched MAP search (HSEPSR._map_frames)
 _BLAS = {}
 
 
@@ -222,6 +223,33 @@ def _conjugate_gradient(matvec, rhs, tol=1e-10, max_iter=1000):
         residual -= step * product
         norm, previous = residual @ residual, norm
         direction = residual + (norm / previous) * direction
+    return solution
+
+
+def _conjugate_gradient_many(matmat, rhs, max_iters, tol=1e-10):
+    """:func:`_conjugate_gradient` of every row of ``rhs`` at once, each row its own system.
+
+    ``matmat(V, rows)`` returns the rows ``rows`` of the systems applied to the rows of
+    ``V``. Row i stops as :func:`_conjugate_gradient` would: at relative residual ``tol``
+    or after ``max_iters[i]`` iterations; only the rows still running enter the product.
+    """
+    solution = np.zeros_like(rhs)
+    residual = rhs.copy()
+    direction = residual.copy()
+    norm = np.einsum("ij,ij->i", residual, residual)
+    threshold = tol**2 * norm
+    for iteration in range(int(max_iters.max(initial=0))):
+        rows = np.flatnonzero((norm > threshold) & (iteration < max_iters))
+        if len(rows) == 0:
+            break
+        directions = direction[rows]
+        product = matmat(directions, rows)
+        step = norm[rows] / np.einsum("ij,ij->i", directions, product)
+        solution[rows] += step[:, None] * directions
+        residual[rows] -= step[:, None] * product
+        new_norm = np.einsum("ij,ij->i", residual[rows], residual[rows])
+        direction[rows] = residual[rows] + (new_norm / norm[rows])[:, None] * directions
+        norm[rows] = new_norm
     return solution
 
 
@@ -453,6 +481,12 @@ class HSEPSR(SequenceModel, BaseEstimator):
         # MAP: scores_j = <mu_O, phi(o_j)> = sum_c m^a_c (Lbar_O L_O^T)[c, j]
         self._map_scores = np.asarray(mean["observations"] @ obs.factor.T, dtype=np.float32)
         self._map_observations, self._map_rows = observations, samples
+        # batched MAP (_map_frames): the same scores as u . l_j, u = Lbar_O^T m^a
+        head = min(_MAP_HEAD, obs.factor.shape[1])
+        self._observation_means = mean["observations"]
+        self._map_factor = obs.factor.astype(np.float32)
+        self._map_head = np.ascontiguousarray(self._map_factor[:, :head].T)
+        self._map_tail_norms = np.linalg.norm(obs.factor[:, head:], axis=1)
 
     # -------------------------------------------------------------- filter
     def initial_state(self):
@@ -541,14 +575,12 @@ class HSEPSR(SequenceModel, BaseEstimator):
         """With no observation the action-conditioned masses are the next state (§VI-B)."""
         return prior
 
+    # ------------------------------------------------------------ batches
     def filter_many(self, trajectories, *, on_invalid="raise", return_restarts=False):
-        """:meth:`filter` of every trajectory, eqs. 18-19 batched over the sequences.
+        """:meth:`filter` of every trajectory, all advancing one step at a time.
 
-        All sequences advance one step at a time: eq. 18 is one (rank_, rank_) x
-        (rank_, n_sequences) product and eq. 19 one kernel block of the actions against
-        the pivots; eq. 20 (a conjugate-gradient solve on each state's support) runs per
-        sequence. The result equals per-sequence :meth:`filter` up to round-off in those
-        products (the tests bound the difference by 1e-9).
+        The batched step of :meth:`filter_predictors_many` without predictions; the same
+        bound on the difference from per-sequence :meth:`filter` holds.
 
         Returns
         -------
@@ -558,37 +590,197 @@ class HSEPSR(SequenceModel, BaseEstimator):
         """
         trajectories = as_trajectory_list(trajectories)
         restart = check_on_invalid(on_invalid)
-        lengths = np.array([len(t) for t in trajectories])
-        states = [np.empty((n, self.rank_)) for n in lengths]
-        restarts = [np.zeros(n, dtype=bool) for n in lengths]
-        current = np.tile(self.initial_state(), (len(trajectories), 1))
-        with self._step_context():
-            for t in range(lengths.max()):
-                active = np.flatnonzero(lengths > t)
-                priors, unseen = self._propagate_many(
-                    current[active], [trajectories[i].actions[t] for i in active], restart
-                )
-                for row, index in enumerate(active):
-                    if unseen[row]:
-                        current[index], restarts[index][t] = self.initial_state_, True
-                    else:
-                        observation = trajectories[index].observations[t]
-                        current[index] = self._condition(priors[row], observation)
-                    states[index][t] = current[index]
+        starts = self._start_states(None, len(trajectories))
+        _, _, states, restarts = self._filter_batch(trajectories, starts, {}, restart, True)
+        states = [states[i, : len(t)] for i, t in enumerate(trajectories)]
+        restarts = [restarts[i, : len(t)] for i, t in enumerate(trajectories)]
         return (states, restarts) if return_restarts else states
+
+    def filter_predictors_many(
+        self, trajectories, predictors, *, states=None, on_invalid="raise", return_restarts=False
+    ):
+        """:meth:`filter_predictors` of every trajectory, all advancing one step at a time.
+
+        A step of the n sequences still running is a few matrix products: eqs. 18-19 one
+        (n, rank_) x (rank_, rank_) product and one kernel block of the actions against the
+        pivots; one prior per step serves every predictor (eq. 21, :meth:`_predict_many`:
+        "expected" one product with the cluster-mean observations, "map" one product of
+        all n priors against the training frames); eq. 20 one kernel block of the
+        observations and one conjugate-gradient iteration for all n systems at a time
+        (each on its own support, stopping as the per-step solve does).
+
+        Only the summation order differs from per-sequence :meth:`filter_predictors`.
+        The tests bound the difference: states within 1e-9 (absolute; a state sums to
+        1), expected predictions within 1e-6 of the prediction's scale, and a MAP frame
+        whose score is within 1e-5 of the per-step frame's (the per-step scores are
+        float32, relative round-off ~1e-7 x rank).
+
+        Parameters, Returns
+        -------------------
+        As :meth:`psrcore.base.SequenceModel.filter_predictors_many`.
+        """
+        trajectories = as_trajectory_list(trajectories)
+        restart = check_on_invalid(on_invalid)
+        starts = self._start_states(states, len(trajectories))
+        predictions, ends, _, restarts = self._filter_batch(
+            trajectories, starts, predictors, restart, False
+        )
+        predictions = {
+            name: [values[i, : len(t)] for i, t in enumerate(trajectories)]
+            for name, values in predictions.items()
+        }
+        restarts = [restarts[i, : len(t)] for i, t in enumerate(trajectories)]
+        return (predictions, ends, restarts) if return_restarts else (predictions, ends)
+
+    def predict_sequence_many(self, states, actions, predictors):
+        """:meth:`predict_sequence` from each state, all advancing one step at a time.
+
+        Each step is eqs. 18-19 for all sequences still running and one prediction per
+        predictor from that one prior (:meth:`_predict_many`); the next state is the prior
+        (:meth:`_marginalise`). Differences from the per-sequence loop are bounded as in
+        :meth:`filter_predictors_many`.
+
+        Returns
+        -------
+        dict of name to list of ndarray of shape (n_actions_i, n_features)
+        """
+        lengths = np.array([len(sequence) for sequence in actions])
+        current = self._start_states(states, len(actions))
+        padded = stack_padded(actions)
+        shape = (len(actions), lengths.max(initial=0), self.n_features_)
+        predictions = {name: np.empty(shape) for name in predictors}
+        with self._step_context():
+            for t in range(shape[1]):
+                active = np.flatnonzero(lengths > t)
+                priors, _ = self._propagate_many(current[active], padded[active, t], False)
+                for name, options in predictors.items():
+                    predictions[name][active, t] = self._predict_many(priors, **options)
+                current[active] = priors  # _marginalise
+        return {
+            name: [values[i, :n] for i, n in enumerate(lengths)]
+            for name, values in predictions.items()
+        }
+
+    def _filter_batch(self, trajectories, starts, predictors, restart, keep_states):
+        """All sequences one step at a time: (predictions, end states, states, restarts).
+
+        Predictions are (n_sequences, n_steps, n_features) per predictor (NaN where a
+        step restarted or after a sequence's end); states (n_sequences, n_steps, rank_)
+        only if ``keep_states``; restarts (n_sequences, n_steps) bool.
+        """
+        lengths = np.array([len(t) for t in trajectories])
+        actions = stack_padded([t.actions for t in trajectories])
+        observations = stack_padded([t.observations for t in trajectories])
+        n_steps = lengths.max(initial=0)
+        shape = (len(trajectories), n_steps)
+        predictions = {name: np.full((*shape, self.n_features_), np.nan) for name in predictors}
+        states = np.empty((*shape, self.rank_)) if keep_states else None
+        restarts = np.zeros(shape, dtype=bool)
+        current = starts.copy()
+        with self._step_context():
+            for t in range(n_steps):
+                active = np.flatnonzero(lengths > t)
+                priors, unseen = self._propagate_many(current[active], actions[active, t], restart)
+                seen, priors = active[~unseen], priors[~unseen]
+                for name, options in predictors.items():
+                    predictions[name][seen, t] = self._predict_many(priors, **options)
+                current[seen] = self._condition_many(priors, observations[seen, t])
+                current[active[unseen]] = self.initial_state_
+                restarts[active[unseen], t] = True
+                if keep_states:
+                    states[active, t] = current[active]
+        return predictions, current, states, restarts
+
+    def _action_vectors(self, actions, restart):
+        """A batch of actions as vectors (one-hot if discrete) and the unseen-action mask."""
+        if not self.discrete_actions_:
+            vectors = np.asarray(actions, dtype=np.float64)
+            if vectors.shape[1:] != (self.n_action_features_,) or not np.isfinite(vectors).all():
+                raise ValueError(
+                    f"actions must be finite vectors of shape ({self.n_action_features_},)"
+                )
+            return vectors, np.zeros(len(vectors), dtype=bool)
+        actions = np.asarray(actions)
+        if actions.dtype.kind not in "iu":
+            raise TypeError(f"actions of dtype {actions.dtype} must be integer indices")
+        unseen = (actions < 0) | (actions >= self.n_actions_)
+        if unseen.any() and not restart:
+            bad = actions[unseen][0]
+            raise UnseenActionError(f"action={bad} must be in [0, {self.n_actions_})")
+        return np.eye(self.n_actions_)[np.where(unseen, 0, actions)], unseen
 
     def _propagate_many(self, states, actions, restart):
         """Eqs. 18-19 for a batch of states and actions; also the unseen-action mask."""
         extended = positive_weights(states @ self._transition.T, self.initial_state_)  # eq. 18
-        vectors, unseen = [], np.zeros(len(actions), dtype=bool)
-        for row, action in enumerate(actions):
-            try:
-                vectors.append(self._action_vector(action))
-            except UnseenActionError:
-                if not restart:
-                    raise
-                unseen[row] = True
-                vectors.append(self._action_center)
-        scaled = (np.array(vectors) - self._action_center) / self.bandwidth_action_
+        vectors, unseen = self._action_vectors(actions, restart)
+        scaled = (vectors - self._action_center) / self.bandwidth_action_
         gamma = self._action_pivots.kernel(scaled.T).T @ self._action_operator.T
         return positive_weights(extended * gamma, extended), unseen  # eq. 19
+
+    def _predict_many(self, priors, mode="expected"):
+        """Eq. 21 for a batch of priors (rows), in ``mode`` "expected" or "map"."""
+        if mode == "expected":
+            return (priors.astype(self._dtype) @ self._expected_operator.T).astype(np.float64)
+        if mode != "map":
+            raise ValueError(f"mode={mode!r} must be one of {MODES}")
+        best = self._map_frames(priors)
+        return np.asarray(self._map_observations[self._map_rows[best]], dtype=np.float64)
+
+    def _map_frames(self, priors):
+        """Eq. 21 "map" for a batch: the training frame j maximising <mu_O, phi(o_j)>.
+
+        The scores are ``u . l_j`` with ``u = Lbar_O^T m^a`` and ``l_j`` the row of
+        ``L_O`` of frame j (the per-step scores ``m^a Lbar_O L_O^T`` regrouped). One
+        product of all priors against the first ``_MAP_HEAD`` columns of every frame
+        gives the head scores; the rest of a score is at most ``||u_tail|| ||l_j,tail||``
+        (Cauchy-Schwarz), and the float32 head is within ``margin`` of its exact value.
+        Only frames whose upper bound reaches a lower bound of the best score can win:
+        they are rescored in full (float64) and the first frame of the highest score
+        wins, as ``np.argmax`` picks. So the result is the argmax of the full scores, not
+        an approximation; pivoted Cholesky puts most of the kernel in the first columns,
+        so few frames are rescored (about 15 of 30,000 at rank 1000 with 256 head columns
+        on the benchmark's arm images).
+        """
+        u = priors @ self._observation_means  # (n, r_O)
+        head, tail_norms = self._map_head.shape[0], self._map_tail_norms
+        scores = u[:, :head].astype(np.float32) @ self._map_head  # (n, T)
+        u_tail = np.linalg.norm(u[:, head:], axis=1)
+        # float32 round-off of the head, <= (head + 1) eps ||u|| ||l_j|| and ||l_j|| <= 1
+        margin = 2 * (head + 1) * np.finfo(np.float32).eps * np.linalg.norm(u, axis=1)
+        top = np.argmax(scores, axis=1)
+        rows = np.arange(len(priors))
+        floor = scores[rows, top] - margin - u_tail * tail_norms[top]  # <= the best score
+        # frame j can reach the floor only if head_j + margin + ||u_tail|| ||l_j,tail|| does
+        reach = floor - margin - u_tail * tail_norms.max(initial=0.0)
+        rows, frames = np.nonzero(scores >= reach[:, None])
+        upper = scores[rows, frames] + margin[rows] + u_tail[rows] * tail_norms[frames]
+        keep = upper >= floor[rows]
+        rows, frames = rows[keep], frames[keep]
+        exact = np.einsum("pk,pk->p", self._map_factor[frames].astype(np.float64), u[rows])
+        order = np.lexsort((frames, -exact, rows))  # per row: highest score, first frame
+        first = order[np.searchsorted(rows[order], np.arange(len(priors)))]
+        return frames[first]
+
+    def _condition_many(self, priors, observations):
+        """Eq. 20 for a batch of priors, as :meth:`_condition` on each support.
+
+        With ``D = diag(m^a)^(1/2)`` zero off the support, the full system ``(D Gbar D +
+        mu_O I) y = D kbar`` is the support's system and ``y = 0`` off it, so all rows are
+        solved together on the full index set (:func:`_conjugate_gradient_many`), each with
+        the iteration cap of the per-step solve.
+        """
+        block = np.asarray(observations, dtype=np.float64)
+        if block.shape[1:] != (self.n_features_,) or not np.isfinite(block).all():
+            raise ValueError(f"observations must be finite vectors of shape ({self.n_features_},)")
+        scaled = (block - self._observation_center) / self.bandwidth_observation_
+        kbar = self._observation_pivots.kernel(scaled.T).T @ self._observation_operator.T
+        root = np.sqrt(priors)
+        support = np.count_nonzero(priors, axis=1)
+        max_iters = np.minimum(np.where(2 * support > self.rank_, self.rank_, support), 1000)
+        gram, mu = self._observation_gram, self._observation_mu
+
+        def matmat(vectors, rows):  # rows of (D Gbar D + mu_O I) v; Gbar is symmetric
+            return root[rows] * ((root[rows] * vectors) @ gram) + mu * vectors
+
+        solution = _conjugate_gradient_many(matmat, root * kbar, max_iters)
+        return positive_weights(root * solution, priors)

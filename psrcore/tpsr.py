@@ -46,7 +46,7 @@ from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
 from psrcore.base import SequenceModel, check_on_invalid
-from psrcore.data import as_trajectory_list, suffix_windows
+from psrcore.data import as_trajectory_list, stack_padded, suffix_windows
 from psrcore.exceptions import InvalidStateError, UnseenActionError, UnseenObservationError
 from psrcore.features import (
     IndicatorFeatures,
@@ -82,15 +82,10 @@ def _check_bandwidth(name, value):
 
 def _padded(trajectories):
     """Actions and observations of ``trajectories`` stacked, zero-padded to the longest."""
-    n_steps = max(len(t) for t in trajectories)
-    arrays = []
-    for name in ("actions", "observations"):
-        first = getattr(trajectories[0], name)
-        padded = np.zeros((len(trajectories), n_steps, *first.shape[1:]), dtype=first.dtype)
-        for row, trajectory in enumerate(trajectories):
-            padded[row, : len(trajectory)] = getattr(trajectory, name)
-        arrays.append(padded)
-    return arrays
+    return [
+        stack_padded([t.actions for t in trajectories]),
+        stack_padded([t.observations for t in trajectories]),
+    ]
 
 
 class TPSR(SequenceModel, BaseEstimator):

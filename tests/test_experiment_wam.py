@@ -13,6 +13,7 @@ from psrcore.experiments.wam import (
     evaluate,
     figure_images,
     filter_both_modes,
+    filter_starts,
     fit_method,
     per_start_metrics,
     start_points,
@@ -127,6 +128,47 @@ def test_filter_both_modes_equals_the_per_step_predict_and_update(model, chunks)
         state = model.update(state, action, observation)
         if step + 1 == burn_in:
             np.testing.assert_array_equal(burn_state, state)
+
+
+def _per_start_errors(model, tests, starts, filter_steps, burn_in, predict_steps):
+    """The per-start loop evaluate ran before batching: filter_both_modes, predict_sequence."""
+    errors = {mode: {"filtering": [], "prediction": []} for mode in ("expected", "map")}
+    future = slice(burn_in, burn_in + predict_steps)
+    for chunk, offset in starts:
+        piece = Trajectory(tests[chunk].actions[offset:], tests[chunk].observations[offset:])
+        predictions, state = filter_both_modes(model, piece, max(filter_steps, burn_in), burn_in)
+        for mode in errors:
+            truth = piece.observations[:filter_steps].astype(float)
+            errors[mode]["filtering"].append(
+                ((predictions[mode][:filter_steps] - truth) ** 2).mean(axis=1) * MM2_PER_M2
+            )
+            long_range = model.predict_sequence(state, piece.actions[future], mode=mode)
+            truth = piece.observations[future].astype(float)
+            errors[mode]["prediction"].append(((long_range - truth) ** 2).mean(axis=1) * MM2_PER_M2)
+    return errors
+
+
+def test_batched_evaluation_matches_the_per_start_loop(model, chunks):
+    """evaluate (all start points at once) == the per-start loop, up to summation order.
+
+    Float32 images: expected-mode errors agree to 1e-5 relative; MAP picks the same
+    training frames but for float32 near-ties (HSEPSR.filter_predictors_many).
+    """
+    starts = start_points([120, 120], 8, window_length(**STEPS), seed=1)
+    batched = evaluate("hsepsr", model, chunks[1:], starts, **STEPS)
+    loop = _per_start_errors(model, chunks[1:], starts, **STEPS)
+    for phase in ("filtering", "prediction"):
+        np.testing.assert_allclose(
+            batched["hsepsr_expected"][phase], loop["expected"][phase], rtol=1e-5
+        )
+        same = batched["hsepsr_map"][phase] == np.array(loop["map"][phase])
+        assert same.mean() >= 0.95
+    predictions, states = filter_starts(model, [chunks[2]], 10, burn_in=4)
+    single, state = filter_both_modes(model, chunks[2], 10, burn_in=4)
+    np.testing.assert_allclose(predictions["expected"][0], single["expected"], rtol=1e-5)
+    np.testing.assert_allclose(states[0], state, atol=1e-6)
+    _, stationary = filter_starts(model, [chunks[2]] * 2, 3, burn_in=0)
+    np.testing.assert_array_equal(stationary, [model.initial_state()] * 2)
 
 
 def test_hsepsr_tables_have_the_right_shapes(model, chunks):

@@ -235,3 +235,106 @@ def test_filter_states_are_the_updates_and_end_where_filter_predict_ends():
     _, last = model.filter_predict(test)
     np.testing.assert_allclose(states[-1], last)
     np.testing.assert_allclose(states.sum(axis=1), 1.0)  # probability vectors over clusters
+
+
+# ------------------------------------------------------------------ batched evaluation
+PIXELS = np.linspace(-3.0, 3.0, 16)
+BOTH_MODES = {"expected": {"mode": "expected"}, "map": {"mode": "map"}}
+
+
+def _blob_images(trajectory, rng):
+    """The scalar observation seen as a blob on 16 noisy pixels (a tiny depth image)."""
+    blobs = np.exp(-((PIXELS - trajectory.observations) ** 2))
+    return Trajectory(trajectory.actions, blobs + 0.02 * rng.normal(size=blobs.shape))
+
+
+@pytest.fixture(scope="module", params=[4, 1000])
+def images(request):
+    """An HSE-PSR of blob images whose batched MAP search keeps ``request.param`` columns."""
+    system = LinearGaussianSystem(angle=0.3, noise=0.2, process=0.2)
+    rng = np.random.default_rng(0)
+    train = _blob_images(system.sample(800, rng), rng)
+    tests = [_blob_images(system.sample(n, rng), rng) for n in (25, 9, 40, 40)]
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr("psrcore.hsepsr._MAP_HEAD", request.param)
+        model = HSEPSR(rank=80, ridge=1e-3, observation_ridge=1e-5).fit(train)
+    return model, tests
+
+
+def _map_scores(model, priors):
+    """Float64 scores of every training frame under each prior, from the per-step matrix."""
+    return np.asarray(priors) @ model._map_scores.astype(np.float64)
+
+
+def _check_map(model, priors, frames, reference):
+    """The batched MAP frame is the reference's, or scores within 1e-5 of it (float32)."""
+    scores = _map_scores(model, priors)
+    rows = np.arange(len(priors))
+    gap = scores[rows, reference] - scores[rows, frames]
+    assert np.all(np.abs(gap) <= 1e-5 * np.abs(scores).max(axis=1))
+    assert np.mean(frames == reference) >= 0.9
+
+
+def _frame_indices(model, observations):
+    """Index of each MAP prediction among the training samples' observations."""
+    candidates = model._map_observations[model._map_rows].astype(np.float64)
+    matches = np.all(observations[:, None, :] == candidates[None], axis=2)
+    assert matches.any(axis=1).all()  # every MAP prediction is a training frame
+    return matches.argmax(axis=1)
+
+
+def test_batched_filter_and_predictions_match_the_per_start_loop(images):
+    """filter_predictors_many against a per-step loop of propagate, predict, condition.
+
+    The bounds of its docstring: states within 1e-9, expected predictions within 1e-6 of
+    their scale, MAP frames equal or within float32 round-off of the loop's score.
+    """
+    model, tests = images
+    starts = np.array(
+        [model.filter(Trajectory(t.actions[:5], t.observations[:5]))[-1] for t in tests]
+    )
+    predictions, ends = model.filter_predictors_many(tests, BOTH_MODES, states=starts)
+    for i, test in enumerate(tests):
+        state, priors, expected, maps = starts[i], [], [], []
+        for action, observation in zip(test.actions, test.observations, strict=True):
+            prior = model.propagate(state, action)
+            priors.append(prior)
+            expected.append(model.predict_from_prior(prior, mode="expected"))
+            maps.append(model.predict_from_prior(prior, mode="map"))
+            state = model.condition(prior, observation)
+        np.testing.assert_allclose(ends[i], state, rtol=0, atol=1e-9)
+        scale = np.abs(expected).max()
+        np.testing.assert_allclose(predictions["expected"][i], expected, rtol=0, atol=1e-6 * scale)
+        _check_map(
+            model,
+            priors,
+            _frame_indices(model, predictions["map"][i]),
+            _frame_indices(model, np.array(maps)),
+        )
+
+
+def test_batched_map_is_the_argmax_over_every_training_frame(images):
+    model, _ = images
+    rng = np.random.default_rng(3)
+    # sparse probability vectors over the clusters, as eq. 19 leaves them
+    priors = rng.dirichlet(np.full(model.rank_, 0.3), size=60)
+    priors[rng.random(priors.shape) < 0.6] = 0.0
+    priors /= priors.sum(axis=1, keepdims=True)
+    frames = _frame_indices(model, model._predict_many(priors, mode="map"))
+    _check_map(model, priors, frames, np.argmax(_map_scores(model, priors), axis=1))
+    with pytest.raises(ValueError, match="mode='median' must be one of"):
+        model._predict_many(priors, mode="median")
+
+
+def test_batched_long_range_predictions_match_the_loop(images):
+    model, tests = images
+    starts = model.filter_predictors_many(tests, {})[1]
+    long_range = model.predict_sequence_many(starts, [t.actions for t in tests], BOTH_MODES)
+    for i, test in enumerate(tests):
+        for name, options in BOTH_MODES.items():
+            single = model.predict_sequence(starts[i], test.actions, **options)
+            assert long_range[name][i].shape == single.shape
+            if name == "expected":
+                np.testing.assert_allclose(long_range[name][i], single, rtol=0, atol=1e-9)
+            else:  # MAP frames: equal but for float32 near-ties
+                assert np.mean(np.all(long_range[name][i] == single, axis=1)) >= 0.9

@@ -87,6 +87,28 @@ def test_filter_many_equals_filter_per_sequence(fitted):
         np.testing.assert_array_equal(flags, single_flags)
 
 
+def test_batched_forms_equal_the_per_sequence_loops(fitted):
+    model, tests = fitted  # sequences of unequal length, each from its own start state
+    heads = [Trajectory(t.actions[:3], t.observations[:3]) for t in tests]
+    starts = np.array([model.filter(head)[-1] for head in heads])
+    predictors = {"first": {}, "second": {}}
+    predictions, ends = model.filter_predictors_many(tests, predictors, states=starts)
+    long_range = model.predict_sequence_many(ends, [t.actions for t in tests], predictors)
+    for i, test in enumerate(tests):
+        single, end = model.filter_predictors(test, predictors, state=starts[i])
+        np.testing.assert_allclose(ends[i], end, rtol=1e-9, atol=1e-12)
+        for name in predictors:
+            np.testing.assert_allclose(predictions[name][i], single[name], rtol=1e-9, atol=1e-12)
+            np.testing.assert_allclose(
+                long_range[name][i],
+                model.predict_sequence(end, test.actions),
+                rtol=1e-9,
+                atol=1e-12,
+            )
+    with pytest.raises(InvalidStateError, match=r"states must have shape \(n_sequences=3"):
+        model.filter_predictors_many(tests, predictors, states=starts[:2])
+
+
 def _hand_tpsr():
     """A rank-1 TPSR built by hand: observation 1 makes the normaliser negative.
 
@@ -170,6 +192,18 @@ def test_hsepsr_unseen_discrete_action_restarts():
     [batched], [flags] = model.filter_many([test], on_invalid="restart", return_restarts=True)
     np.testing.assert_allclose(batched, states, rtol=1e-9, atol=1e-12)
     np.testing.assert_array_equal(flags, restarted)
+    # the batched filter + predict restarts the same step, with a NaN prediction there
+    predictions, _, flags = model.filter_predictors(
+        test, {"map": {"mode": "map"}}, on_invalid="restart", return_restarts=True
+    )
+    many, ends, [many_flags] = model.filter_predictors_many(
+        [test], {"map": {"mode": "map"}}, on_invalid="restart", return_restarts=True
+    )
+    np.testing.assert_array_equal(many["map"][0], predictions["map"])  # NaN == NaN here
+    np.testing.assert_array_equal(many_flags, flags)
+    np.testing.assert_allclose(ends[0], states[-1], rtol=1e-9, atol=1e-12)
+    with pytest.raises(UnseenActionError, match=r"action=3 must be in \[0, 3\)"):
+        model.filter_predictors_many([test], {"map": {"mode": "map"}})
 
 
 def test_baselines_fit_trajectories_with_one_hot_actions():

@@ -12,6 +12,8 @@ the same seeded start points of the held-out chunks:
   from ``a_t`` and the history, for ``filter_steps`` steps, then the update (eqs. 18-20);
 * long-range prediction (Fig. 5B): after filtering ``burn_in`` steps, ``predict_steps``
   observations predicted from the actions alone (``HSEPSR.predict_sequence``);
+* all start points of a point are evaluated at once, through the batched forms of the model
+  protocol (``filter_predictors_many``, ``predict_sequence_many``, :mod:`psrcore.base`);
 * HSE-PSR predicts in both modes, ``"expected"`` and ``"map"`` (§V-B.3, eq. 21; Fig. 6);
   the regression baselines (kernel regression, 1-NN) map each action to an observation with
   no history, so their filtering and long-range errors are the same per-frame errors.
@@ -21,6 +23,7 @@ Errors are the squared difference between predicted and true depth maps averaged
 """
 
 import logging
+import time
 
 import numpy as np
 import pandas as pd
@@ -48,6 +51,7 @@ __all__ = [
     "error_table",
     "evaluate",
     "figure_images",
+    "filter_starts",
     "fit_method",
     "load_chunk",
     "per_start_metrics",
@@ -213,14 +217,44 @@ def filter_both_modes(model, trajectory, n_steps, burn_in=0, predictors=HSEPSR_M
     return {name: np.concatenate([p[name] for p in parts]) for name in predictors}, state
 
 
-def evaluate(method, model, tests, starts, filter_steps, burn_in, predict_steps, progress=None):
+def filter_starts(model, pieces, n_steps, burn_in=0, predictors=HSEPSR_MODES):
+    """:func:`filter_both_modes` of many start points at once (the batched protocol).
+
+    All ``pieces`` advance one step at a time
+    (:meth:`~psrcore.base.SequenceModel.filter_predictors_many`; HSE-PSR: one prior per
+    step for every predictor, MAP scored for all start points in one product), over the
+    first ``burn_in`` steps and then the rest. Results differ from the per-start loop of
+    :func:`filter_both_modes` only by summation order, within the bounds stated by
+    :meth:`psrcore.hsepsr.HSEPSR.filter_predictors_many`.
+
+    Returns
+    -------
+    predictions : dict of name to ndarray of shape (n_pieces, n_steps, n_features)
+    states : ndarray of shape (n_pieces, n_state)
+        The states after ``burn_in`` steps (<= ``n_steps``); 0 gives the initial states.
+    """
+    states, parts = None, []
+    for start, stop in ((0, burn_in), (burn_in, n_steps)):
+        if stop > start:
+            steps = slice(start, stop)
+            window = [Trajectory(p.actions[steps], p.observations[steps]) for p in pieces]
+            predictions, ends = model.filter_predictors_many(window, predictors, states=states)
+            parts.append({name: np.stack(values) for name, values in predictions.items()})
+            if stop == burn_in:  # the second part continues from, and keeps, these states
+                states = ends
+    if states is None:
+        states = np.stack([model.initial_state()] * len(pieces))
+    return {name: np.concatenate([p[name] for p in parts], axis=1) for name in predictors}, states
+
+
+def evaluate(method, model, tests, starts, filter_steps, burn_in, predict_steps):
     """Per start point and step: one-step filtering and long-range MSE (Figs. 5A, 5B, 6).
 
-    Every method goes through the model protocol (:mod:`psrcore.base`): from the initial
-    state (eq. 17 for HSE-PSR), :func:`filter_both_modes` over ``max(filter_steps,
-    burn_in)`` steps, then ``predict_sequence`` of ``predict_steps`` actions from the state
-    after ``burn_in`` steps. The history-free baselines answer each of those with one
-    regression of the actions.
+    Every method goes through the model protocol (:mod:`psrcore.base`), batched over the
+    start points: from the initial state (eq. 17 for HSE-PSR), :func:`filter_starts` over
+    ``max(filter_steps, burn_in)`` steps, then ``predict_sequence_many`` of
+    ``predict_steps`` actions from the states after ``burn_in`` steps. The history-free
+    baselines answer each of those with one regression of the actions.
 
     Parameters
     ----------
@@ -231,8 +265,6 @@ def evaluate(method, model, tests, starts, filter_steps, burn_in, predict_steps,
     starts : ndarray of shape (n_starts, 2)
         ``(chunk, offset)`` from :func:`start_points`.
     filter_steps, burn_in, predict_steps : int
-    progress : callable or None
-        ``progress(done, n_starts)`` after each start point (e.g. ``log_progress``).
 
     Returns
     -------
@@ -242,27 +274,27 @@ def evaluate(method, model, tests, starts, filter_steps, burn_in, predict_steps,
     """
     starts = np.asarray(starts, dtype=np.int64).reshape(-1, 2)
     predictors = PREDICTORS[method]
-    errors = {name: {phase: [] for phase in PHASES} for name in predictors}
-    length = window_length(filter_steps, burn_in, predict_steps)
+    pieces = _pieces(tests, starts, window_length(filter_steps, burn_in, predict_steps))
+    begin = time.perf_counter()
+    predictions, states = filter_starts(
+        model, pieces, max(filter_steps, burn_in), burn_in, predictors
+    )
+    truth = np.stack([piece.observations[:filter_steps] for piece in pieces])
+    errors = {
+        name: {"filtering": _squared_error(values[:, :filter_steps], truth)}
+        for name, values in predictions.items()
+    }
+    del predictions
+    _LOG.info("filtered %d start points in %.1f s", len(pieces), time.perf_counter() - begin)
     future = slice(burn_in, burn_in + predict_steps)
-    for done, (chunk, offset) in enumerate(starts, start=1):
-        window = slice(offset, offset + length)
-        piece = Trajectory(tests[chunk].actions[window], tests[chunk].observations[window])
-        predictions, state = filter_both_modes(
-            model, piece, max(filter_steps, burn_in), burn_in, predictors
-        )
-        truth = piece.observations[:filter_steps]
-        for name, options in predictors.items():
-            errors[name]["filtering"].append(
-                _squared_error(predictions[name][:filter_steps], truth)
-            )
-            long_range = model.predict_sequence(state, piece.actions[future], **options)
-            errors[name]["prediction"].append(
-                _squared_error(long_range, piece.observations[future])
-            )
-        if progress is not None:
-            progress(done, len(starts))
-    return {name: {p: np.array(e) for p, e in phases.items()} for name, phases in errors.items()}
+    long_range = model.predict_sequence_many(
+        states, [p.actions[future] for p in pieces], predictors
+    )
+    truth = np.stack([piece.observations[future] for piece in pieces])
+    for name, values in long_range.items():
+        errors[name]["prediction"] = _squared_error(np.stack(values), truth)
+    _LOG.info("evaluated %d start points in %.1f s", len(pieces), time.perf_counter() - begin)
+    return errors
 
 
 def error_table(errors, starts, point):
@@ -387,13 +419,13 @@ def _pieces(tests, starts, length):
     ]
 
 
-def run_validation(train_chunks, validation, point, model, evaluation, progress=None):
+def run_validation(train_chunks, validation, point, model, evaluation):
     """Validation score of one HSE-PSR candidate: mean one-step filtering MSE (mm^2).
 
     Fitted on the first ``train_size`` training frames, filtered from the stationary state
-    over ``filter_steps`` steps of each seeded start point of the validation chunks,
-    predicting in expected mode (eq. 21). Returns one tidy row (``filtering_mse_mm2``).
-    ``progress(done, n_starts)`` is called after each start point.
+    over ``filter_steps`` steps of each seeded start point of the validation chunks (all at
+    once, :func:`filter_starts`), predicting in expected mode (eq. 21). Returns one tidy
+    row (``filtering_mse_mm2``).
     """
     train = training_prefix(train_chunks, point["train_size"])
     fitted = fit_method(
@@ -402,13 +434,12 @@ def run_validation(train_chunks, validation, point, model, evaluation, progress=
     steps = evaluation["filter_steps"]
     starts = start_points([len(t) for t in validation], evaluation["n_starts"], steps,
                           evaluation["seed"])  # fmt: skip
-    errors = []
-    for done, piece in enumerate(_pieces(validation, starts, steps), start=1):
-        predictions = fitted.filter_predict(piece, mode="expected")[0]
-        errors.append(_squared_error(predictions, piece.observations))
-        if progress is not None:
-            progress(done, len(starts))
-    table = pd.DataFrame({"metric": ["filtering_mse_mm2"], "value": [np.mean(errors)]})
+    pieces = _pieces(validation, starts, steps)
+    expected = {"expected": HSEPSR_MODES["expected"]}
+    predictions, _ = filter_starts(fitted, pieces, steps, predictors=expected)
+    truth = np.stack([piece.observations for piece in pieces])
+    error = np.mean(_squared_error(predictions["expected"], truth))
+    table = pd.DataFrame({"metric": ["filtering_mse_mm2"], "value": [error]})
     return prepend_columns(table, {"experiment": EXPERIMENT, **point})
 
 
@@ -430,12 +461,11 @@ def _test_starts(tests, evaluation):
     return steps, starts
 
 
-def run_point(train_chunks, tests, point, model, evaluation, chosen, progress=None):
+def run_point(train_chunks, tests, point, model, evaluation, chosen):
     """One test sweep point: fit with the chosen values, then :func:`evaluate`.
 
     Returns ``(steps, metrics)``: the tidy per-step errors (:func:`error_table`) and the
     per-start summaries (:func:`per_start_metrics`), with the tuned values used as columns.
-    ``progress`` goes to :func:`evaluate`.
     """
     fitted, params = _fit_point(train_chunks, point, model, chosen)
     steps, starts = _test_starts(tests, evaluation)
@@ -444,7 +474,7 @@ def run_point(train_chunks, tests, point, model, evaluation, chosen, progress=No
         for t in DECLARATION.tunables
         if not t.methods or point["method"] in t.methods
     }
-    errors = evaluate(point["method"], fitted, tests, starts, **steps, progress=progress)
+    errors = evaluate(point["method"], fitted, tests, starts, **steps)
     table = error_table(errors, starts, {**point, **used})
     return table, per_start_metrics(table)
 
