@@ -11,7 +11,12 @@ In one run, capped to ``--threads`` BLAS threads:
   smaller T, to show that the per-step cost does not grow with T, for
   ``mode="expected"`` and ``mode="map"`` (MAP scores every training frame);
 * the dense exact reference (:mod:`psrcore._hsepsr_reference`) at T = 2,000
-  (fit, steps/s) and its agreement with the low-rank model on the same data.
+  (fit, steps/s) and its agreement with the low-rank model on the same data;
+* batched evaluation at T = 30,000 (target >= 1000 steps/s): ``--starts`` start points
+  of ``--batch-steps`` steps each, filtered and predicted in both modes (one prior per
+  step for both) by ``filter_predictors_many``, beside the per-start loop of
+  ``filter_predictors`` (the arm experiment's code path before batching) on the same
+  start points, and their largest differences.
 
 Usage: python benchmarks/bench_hsepsr.py --output results/bench/hsepsr.json
 """
@@ -120,6 +125,49 @@ def bench_low_rank(n_frames, rank, test, n_steps, seed):
     return result, model
 
 
+BOTH_MODES = {"expected": {"mode": "expected"}, "map": {"mode": "map"}}
+
+
+def _start_pieces(test, n_starts, n_steps, seed):
+    """``n_starts`` seeded windows of ``n_steps`` steps of ``test`` (the start points)."""
+    offsets = np.sort(make_rng(seed).choice(len(test) - n_steps + 1, n_starts, replace=False))
+    return [
+        Trajectory(test.actions[o : o + n_steps], test.observations[o : o + n_steps])
+        for o in offsets
+    ]
+
+
+def _timed(function):
+    start, cpu = time.perf_counter(), time.process_time()
+    result = function()
+    return result, time.perf_counter() - start, time.process_time() - cpu
+
+
+def bench_batched(model, pieces):
+    """Filter + predict in both modes: batched over start points vs the per-start loop."""
+    n_steps = sum(len(piece) for piece in pieces)
+    (batched, batched_ends), wall, cpu = _timed(
+        lambda: model.filter_predictors_many(pieces, BOTH_MODES)
+    )
+    loop, loop_wall, loop_cpu = _timed(
+        lambda: [model.filter_predictors(piece, BOTH_MODES) for piece in pieces]
+    )
+    result = {"n_starts": len(pieces), "steps": n_steps}
+    for name, seconds, cpu_s in (("batched", wall, cpu), ("loop", loop_wall, loop_cpu)):
+        result[name] = {"steps_per_s": n_steps / seconds, "cpu_ms_per_step": 1e3 * cpu_s / n_steps}
+    result["speedup"] = loop_wall / wall
+    expected = np.concatenate(batched["expected"]) - np.concatenate(
+        [p["expected"] for p, _ in loop]
+    )
+    same_map = np.concatenate(batched["map"]) == np.concatenate([p["map"] for p, _ in loop])
+    result["max_abs_difference"] = {
+        "state": float(np.abs(batched_ends - np.array([end for _, end in loop])).max()),
+        "expected_m": float(np.abs(expected).max()),
+    }
+    result["map_frames_equal_fraction"] = float(same_map.all(axis=1).mean())
+    return result
+
+
 def bench_dense(n_frames, rank, test, n_steps, seed):
     """Dense exact reference vs the low-rank model on the same T = n_frames data."""
     train = babbling(n_frames, seed)
@@ -163,13 +211,18 @@ def main(argv=None):
     parser.add_argument("--rank", type=int, default=1000)
     parser.add_argument("--steps", type=int, default=300)
     parser.add_argument("--dense-steps", type=int, default=30)
+    parser.add_argument("--starts", type=int, default=100)
+    parser.add_argument("--batch-steps", type=int, default=20)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--output", required=True)
     args = parser.parse_args(argv)
-    test = babbling(max(args.steps, args.dense_steps), seed=99)
+    test = babbling(max(args.steps, args.dense_steps, 2 * args.starts * args.batch_steps), seed=99)
+    pieces = _start_pieces(test, args.starts, args.batch_steps, seed=0)
     with limit_blas_threads(args.threads):
-        large, _ = bench_low_rank(args.frames, args.rank, test, args.steps, seed=1)
+        large, model = bench_low_rank(args.frames, args.rank, test, args.steps, seed=1)
         large["peak_rss_gib"] = _peak_rss_gib()
+        batched = bench_batched(model, pieces)
+        del model
         small, _ = bench_low_rank(args.small_frames, args.rank, test, args.steps, seed=2)
         dense = bench_dense(args.dense_frames, args.rank, test, args.dense_steps, seed=3)
     result = {
@@ -180,12 +233,19 @@ def main(argv=None):
         "low_rank": large,
         "low_rank_small_T": small,
         "dense_reference": dense,
-        "targets": {"fit_s": 120.0, "peak_rss_gib": 6.0, "steps_per_s": 30.0},
+        "batched": batched,
+        "targets": {
+            "fit_s": 120.0,
+            "peak_rss_gib": 6.0,
+            "steps_per_s": 30.0,
+            "batched_steps_per_s": 1000.0,
+        },
         "meets_targets": {
             "fit": large["fit_s"] <= 120.0,
             "memory": large["peak_rss_gib"] <= 6.0,
             "real_time_expected": large["expected"]["steps_per_s"] >= 30.0,
             "real_time_map": large["map"]["steps_per_s"] >= 30.0,
+            "batched_both_modes": batched["batched"]["steps_per_s"] >= 1000.0,
         },
         "load_average_1min_at_end": os.getloadavg()[0],
     }

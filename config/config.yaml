@@ -140,6 +140,8 @@ wam:
     hsepsr_dense_frames: 300
     hsepsr_rank: 200
     hsepsr_steps: 50
+    hsepsr_starts: 20
+    hsepsr_batch_steps: 10
     wam_frames: 30
 
 # Every model on every world (issue 15): classic POMDP domains (psrcore/domains/pomdp/) and

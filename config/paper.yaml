@@ -141,6 +141,8 @@ wam:
     hsepsr_dense_frames: 2000
     hsepsr_rank: 1000
     hsepsr_steps: 300
+    hsepsr_starts: 100
+    hsepsr_batch_steps: 20
     wam_frames: 300
 
 # Every model on every world (issue 15) at paper scale: every shipped classic domain at up to

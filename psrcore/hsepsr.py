@@ -61,6 +61,18 @@ observation). Clipped weights are exactly zero, so eq. 20 is solved on the
 support only, in the symmetric form ``D (D Gbar D + mu_O I)^-1 D kbar`` with
 ``D = diag(m^a)^(1/2)`` by conjugate gradients: its condition number is at
 most ``1 + 1/mu_O`` because ``trace(D Gbar D) <= 1``.
+
+Batched evaluation
+------------------
+``filter_predictors_many``, ``predict_sequence_many`` and ``filter_many`` advance n
+sequences (start points) one step at a time, so each of eqs. 18-21 becomes a product
+of an (n, r) block instead of n matrix-vector products: eq. 20 runs one conjugate-gradient
+iteration for all n systems at once, on the full index set (``D`` is zero off each
+support, so that is each support's system), and MAP regroups the scores as
+``u . l_j`` with ``u = Lbar_O^T m^a`` and ``l_j`` the row of L_O of frame j: one
+product of all n priors against the first 256 columns of every frame, a Cauchy-Schwarz
+bound on the rest, and an exact rescoring of the few frames the bound cannot rule out
+(``HSEPSR._map_frames``). Only summation order differs from the per-step path.
 """
 
 import numbers
@@ -72,6 +84,7 @@ from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 from threadpoolctl import ThreadpoolController
 
+from psrcore._hsepsr_batched import conjugate_gradient_many, map_argmax
 from psrcore.base import SequenceModel, check_on_invalid
 from psrcore.data import as_trajectory_list, stack_padded
 from psrcore.exceptions import InvalidStateError, UnseenActionError
@@ -226,33 +239,6 @@ def _conjugate_gradient(matvec, rhs, tol=1e-10, max_iter=1000):
     return solution
 
 
-def _conjugate_gradient_many(matmat, rhs, max_iters, tol=1e-10):
-    """:func:`_conjugate_gradient` of every row of ``rhs`` at once, each row its own system.
-
-    ``matmat(V, rows)`` returns the rows ``rows`` of the systems applied to the rows of
-    ``V``. Row i stops as :func:`_conjugate_gradient` would: at relative residual ``tol``
-    or after ``max_iters[i]`` iterations; only the rows still running enter the product.
-    """
-    solution = np.zeros_like(rhs)
-    residual = rhs.copy()
-    direction = residual.copy()
-    norm = np.einsum("ij,ij->i", residual, residual)
-    threshold = tol**2 * norm
-    for iteration in range(int(max_iters.max(initial=0))):
-        rows = np.flatnonzero((norm > threshold) & (iteration < max_iters))
-        if len(rows) == 0:
-            break
-        directions = direction[rows]
-        product = matmat(directions, rows)
-        step = norm[rows] / np.einsum("ij,ij->i", directions, product)
-        solution[rows] += step[:, None] * directions
-        residual[rows] -= step[:, None] * product
-        new_norm = np.einsum("ij,ij->i", residual[rows], residual[rows])
-        direction[rows] = residual[rows] + (new_norm / norm[rows])[:, None] * directions
-        norm[rows] = new_norm
-    return solution
-
-
 class HSEPSR(SequenceModel, BaseEstimator):
     """Hilbert space embedding of a predictive state representation (paper 001).
 
@@ -261,7 +247,7 @@ class HSEPSR(SequenceModel, BaseEstimator):
     ``predict_from_prior(prior, mode)`` is eq. 21 in ``mode`` "expected" (the weighted
     average of training observations) or "map" (the most probable training observation),
     and ``condition(prior, observation)`` is eq. 20; ``update`` and ``predict(state,
-    action, mode=...)`` compose them. ``filter_many`` batches eqs. 18-19 over sequences.
+    action, mode=...)`` compose them. The ``*_many`` forms batch all of it over sequences.
 
     Parameters
     ----------
@@ -729,45 +715,25 @@ class HSEPSR(SequenceModel, BaseEstimator):
     def _map_frames(self, priors):
         """Eq. 21 "map" for a batch: the training frame j maximising <mu_O, phi(o_j)>.
 
-        The scores are ``u . l_j`` with ``u = Lbar_O^T m^a`` and ``l_j`` the row of
-        ``L_O`` of frame j (the per-step scores ``m^a Lbar_O L_O^T`` regrouped). One
-        product of all priors against the first ``_MAP_HEAD`` columns of every frame
-        gives the head scores; the rest of a score is at most ``||u_tail|| ||l_j,tail||``
-        (Cauchy-Schwarz), and the float32 head is within ``margin`` of its exact value.
-        Only frames whose upper bound reaches a lower bound of the best score can win:
-        they are rescored in full (float64) and the first frame of the highest score
-        wins, as ``np.argmax`` picks. So the result is the argmax of the full scores, not
-        an approximation; pivoted Cholesky puts most of the kernel in the first columns,
-        so few frames are rescored (about 15 of 30,000 at rank 1000 with 256 head columns
-        on the benchmark's arm images).
+        :func:`psrcore._hsepsr_batched.map_argmax` on ``u = Lbar_O^T m^a`` (the per-step
+        scores ``m^a Lbar_O L_O^T`` regrouped as ``u . l_j``): the exact argmax of the
+        full scores, from one product of all priors against the first ``_MAP_HEAD``
+        columns of every frame.
         """
-        u = priors @ self._observation_means  # (n, r_O)
-        head, tail_norms = self._map_head.shape[0], self._map_tail_norms
-        scores = u[:, :head].astype(np.float32) @ self._map_head  # (n, T)
-        u_tail = np.linalg.norm(u[:, head:], axis=1)
-        # float32 round-off of the head, <= (head + 1) eps ||u|| ||l_j|| and ||l_j|| <= 1
-        margin = 2 * (head + 1) * np.finfo(np.float32).eps * np.linalg.norm(u, axis=1)
-        top = np.argmax(scores, axis=1)
-        rows = np.arange(len(priors))
-        floor = scores[rows, top] - margin - u_tail * tail_norms[top]  # <= the best score
-        # frame j can reach the floor only if head_j + margin + ||u_tail|| ||l_j,tail|| does
-        reach = floor - margin - u_tail * tail_norms.max(initial=0.0)
-        rows, frames = np.nonzero(scores >= reach[:, None])
-        upper = scores[rows, frames] + margin[rows] + u_tail[rows] * tail_norms[frames]
-        keep = upper >= floor[rows]
-        rows, frames = rows[keep], frames[keep]
-        exact = np.einsum("pk,pk->p", self._map_factor[frames].astype(np.float64), u[rows])
-        order = np.lexsort((frames, -exact, rows))  # per row: highest score, first frame
-        first = order[np.searchsorted(rows[order], np.arange(len(priors)))]
-        return frames[first]
+        return map_argmax(
+            priors @ self._observation_means,
+            self._map_head,
+            self._map_tail_norms,
+            self._map_factor,
+        )
 
     def _condition_many(self, priors, observations):
         """Eq. 20 for a batch of priors, as :meth:`_condition` on each support.
 
         With ``D = diag(m^a)^(1/2)`` zero off the support, the full system ``(D Gbar D +
         mu_O I) y = D kbar`` is the support's system and ``y = 0`` off it, so all rows are
-        solved together on the full index set (:func:`_conjugate_gradient_many`), each with
-        the iteration cap of the per-step solve.
+        solved together on the full index set (:func:`conjugate_gradient_many`), each
+        with the iteration cap of the per-step solve.
         """
         block = np.asarray(observations, dtype=np.float64)
         if block.shape[1:] != (self.n_features_,) or not np.isfinite(block).all():
@@ -782,5 +748,5 @@ class HSEPSR(SequenceModel, BaseEstimator):
         def matmat(vectors, rows):  # rows of (D Gbar D + mu_O I) v; Gbar is symmetric
             return root[rows] * ((root[rows] * vectors) @ gram) + mu * vectors
 
-        solution = _conjugate_gradient_many(matmat, root * kbar, max_iters)
+        solution = conjugate_gradient_many(matmat, root * kbar, max_iters)
         return positive_weights(root * solution, priors)

@@ -12,7 +12,6 @@ from psrcore.experiments.wam import (
     error_table,
     evaluate,
     figure_images,
-    filter_both_modes,
     filter_starts,
     fit_method,
     per_start_metrics,
@@ -103,40 +102,27 @@ def test_baseline_errors_are_the_frames_mean_square_in_mm2(chunks):
     np.testing.assert_allclose(errors["kernel_regression"]["prediction"][0], frame[0][7:12])
 
 
-def test_filter_both_modes_matches_filter_predict(model, chunks):
-    predictions, state = filter_both_modes(model, chunks[2], 10, burn_in=10)
-    piece = Trajectory(chunks[2].actions[:10], chunks[2].observations[:10])
-    for mode in ("expected", "map"):
-        reference, reference_state = model.filter_predict(piece, mode=mode)
-        np.testing.assert_allclose(predictions[mode], reference)
-        np.testing.assert_allclose(state, reference_state)
-    _, stationary = filter_both_modes(model, chunks[2], 3, burn_in=0)
-    np.testing.assert_array_equal(stationary, model.initial_state())
-
-
-def test_filter_both_modes_equals_the_per_step_predict_and_update(model, chunks):
-    """One prior per step for both modes and the update == two predicts and an update."""
-    trajectory, n_steps, burn_in = chunks[2], 12, 5
-    predictions, burn_state = filter_both_modes(model, trajectory, n_steps, burn_in)
-    state = model.initial_state()
+def _per_step(model, trajectory, n_steps, burn_in):
+    """Per-step reference of filter_starts: both predicts, then the update, step by step."""
+    state, burn_state = model.initial_state(), model.initial_state()
+    predictions = {mode: [] for mode in ("expected", "map")}
     for step in range(n_steps):
         action, observation = trajectory.actions[step], trajectory.observations[step]
-        for mode in ("expected", "map"):
-            np.testing.assert_array_equal(
-                predictions[mode][step], model.predict(state, action, mode=mode)
-            )
+        for mode, rows in predictions.items():
+            rows.append(model.predict(state, action, mode=mode))
         state = model.update(state, action, observation)
         if step + 1 == burn_in:
-            np.testing.assert_array_equal(burn_state, state)
+            burn_state = state
+    return {mode: np.array(rows) for mode, rows in predictions.items()}, burn_state
 
 
 def _per_start_errors(model, tests, starts, filter_steps, burn_in, predict_steps):
-    """The per-start loop evaluate ran before batching: filter_both_modes, predict_sequence."""
+    """The per-start loop evaluate ran before batching, on the per-step reference."""
     errors = {mode: {"filtering": [], "prediction": []} for mode in ("expected", "map")}
     future = slice(burn_in, burn_in + predict_steps)
     for chunk, offset in starts:
         piece = Trajectory(tests[chunk].actions[offset:], tests[chunk].observations[offset:])
-        predictions, state = filter_both_modes(model, piece, max(filter_steps, burn_in), burn_in)
+        predictions, state = _per_step(model, piece, max(filter_steps, burn_in), burn_in)
         for mode in errors:
             truth = piece.observations[:filter_steps].astype(float)
             errors[mode]["filtering"].append(
@@ -146,6 +132,23 @@ def _per_start_errors(model, tests, starts, filter_steps, burn_in, predict_steps
             truth = piece.observations[future].astype(float)
             errors[mode]["prediction"].append(((long_range - truth) ** 2).mean(axis=1) * MM2_PER_M2)
     return errors
+
+
+def test_filter_starts_equals_the_per_step_predict_and_update(model, chunks):
+    """One prior per step for both modes and the update == two predicts and an update.
+
+    Up to summation order (float32 images): 1e-5 relative on the predictions, 1e-6 on the
+    states (HSEPSR.filter_predictors_many).
+    """
+    pieces, n_steps, burn_in = chunks[1:], 12, 5
+    predictions, burn_states = filter_starts(model, pieces, n_steps, burn_in)
+    for i, piece in enumerate(pieces):
+        reference, burn_state = _per_step(model, piece, n_steps, burn_in)
+        np.testing.assert_allclose(predictions["expected"][i], reference["expected"], rtol=1e-5)
+        assert np.mean(np.all(predictions["map"][i] == reference["map"], axis=1)) >= 0.9
+        np.testing.assert_allclose(burn_states[i], burn_state, rtol=0, atol=1e-6)
+    _, stationary = filter_starts(model, pieces, 3, burn_in=0)
+    np.testing.assert_array_equal(stationary, [model.initial_state()] * 2)
 
 
 def test_batched_evaluation_matches_the_per_start_loop(model, chunks):
@@ -163,12 +166,6 @@ def test_batched_evaluation_matches_the_per_start_loop(model, chunks):
         )
         same = batched["hsepsr_map"][phase] == np.array(loop["map"][phase])
         assert same.mean() >= 0.95
-    predictions, states = filter_starts(model, [chunks[2]], 10, burn_in=4)
-    single, state = filter_both_modes(model, chunks[2], 10, burn_in=4)
-    np.testing.assert_allclose(predictions["expected"][0], single["expected"], rtol=1e-5)
-    np.testing.assert_allclose(states[0], state, atol=1e-6)
-    _, stationary = filter_starts(model, [chunks[2]] * 2, 3, burn_in=0)
-    np.testing.assert_array_equal(stationary, [model.initial_state()] * 2)
 
 
 def test_hsepsr_tables_have_the_right_shapes(model, chunks):

@@ -5,10 +5,11 @@ import pytest
 from linear_gaussian import LinearGaussianSystem
 from sklearn.base import clone
 
+from psrcore._hsepsr_batched import conjugate_gradient_many
 from psrcore._hsepsr_reference import DenseHSEPSR
 from psrcore.baselines import KernelRegression, NearestNeighbor
 from psrcore.data import Trajectory
-from psrcore.hsepsr import HSEPSR, positive_weights
+from psrcore.hsepsr import HSEPSR, _conjugate_gradient, positive_weights
 
 BURN_IN = 50
 
@@ -338,3 +339,27 @@ def test_batched_long_range_predictions_match_the_loop(images):
                 np.testing.assert_allclose(long_range[name][i], single, rtol=0, atol=1e-9)
             else:  # MAP frames: equal but for float32 near-ties
                 assert np.mean(np.all(long_range[name][i] == single, axis=1)) >= 0.9
+
+
+def test_batched_conjugate_gradient_solves_each_row_as_the_single_solve():
+    rng = np.random.default_rng(2)
+    basis = rng.normal(size=(12, 12))
+    gram, mu = basis @ basis.T / 12, 0.05
+    roots = rng.random((5, 12))
+    roots[rng.random(roots.shape) < 0.4] = 0.0  # supports, as eq. 20 has them
+    rhs = roots * rng.normal(size=roots.shape)
+
+    def matmat(vectors, rows):
+        return roots[rows] * ((roots[rows] * vectors) @ gram) + mu * vectors
+
+    solutions = conjugate_gradient_many(matmat, rhs, np.full(5, 12))
+    for root, row, solution in zip(roots, rhs, solutions, strict=True):
+        system = root[:, None] * gram * root[None] + mu * np.eye(12)
+        np.testing.assert_allclose(solution, np.linalg.solve(system, row), atol=1e-9)
+        single = _conjugate_gradient(lambda v, root=root: root * (gram @ (root * v)) + mu * v, row)
+        np.testing.assert_allclose(solution, single, rtol=1e-10, atol=1e-12)
+    # an iteration cap of 0 leaves the start (zero); of 1, one steepest-descent step
+    capped = conjugate_gradient_many(matmat, rhs, np.array([0, 1, 12, 12, 12]))
+    np.testing.assert_array_equal(capped[0], 0.0)
+    step = rhs[1] @ rhs[1] / (rhs[1] @ matmat(rhs[1:2], [1])[0])
+    np.testing.assert_allclose(capped[1], step * rhs[1], rtol=1e-12)

@@ -168,6 +168,8 @@ TINY = {
             "hsepsr_dense_frames": 300,
             "hsepsr_rank": 20,
             "hsepsr_steps": 5,
+            "hsepsr_starts": 3,
+            "hsepsr_batch_steps": 3,
             "wam_frames": 3,
         },
     },

@@ -182,50 +182,26 @@ def _squared_error(predictions, truth):
     return (difference**2).mean(axis=-1) * MM2_PER_M2
 
 
-def filter_both_modes(model, trajectory, n_steps, burn_in=0, predictors=HSEPSR_MODES):
-    """Filter ``n_steps`` steps from the initial state, predicting with every predictor.
+def filter_starts(model, pieces, n_steps, burn_in=0, predictors=HSEPSR_MODES):
+    """Filter ``n_steps`` steps of every piece from the initial state with every predictor.
 
-    Row t of each prediction array is the one-step prediction of ``o_t`` from ``a_t`` and
-    ``o_<t``; the state is then updated with ``o_t``. Each step computes one prior (HSE-PSR:
-    eqs. 18-19) for all predictors (HSE-PSR's two modes of eq. 21) and the update (eq. 20):
-    :meth:`~psrcore.base.SequenceModel.filter_predictors`, over the first ``burn_in`` steps
-    and then the rest.
+    Row t of each piece's predictions is the one-step prediction of ``o_t`` from ``a_t`` and
+    ``o_<t``; the state is then updated with ``o_t``. All pieces advance one step at a time
+    (:meth:`~psrcore.base.SequenceModel.filter_predictors_many`): HSE-PSR computes one prior
+    (eqs. 18-19) per step for all predictors (its two modes of eq. 21, MAP scored for all
+    pieces in one product) and the update (eq. 20), over the first ``burn_in`` steps and then
+    the rest. Results differ from a per-piece loop of ``filter_predictors`` only by
+    summation order, within the bounds stated by
+    :meth:`psrcore.hsepsr.HSEPSR.filter_predictors_many`.
 
     Parameters
     ----------
     model : fitted model of the protocol (:mod:`psrcore.base`)
-    trajectory : Trajectory
+    pieces : list of Trajectory
+        At least ``n_steps`` steps each.
     n_steps, burn_in : int
     predictors : dict of name to dict, default both HSE-PSR modes
         Predict options per predictor.
-
-    Returns
-    -------
-    predictions : dict of name to ndarray of shape (n_steps, n_features)
-    state : ndarray
-        The state after ``burn_in`` steps (<= ``n_steps``); 0 gives the initial state.
-    """
-    state, parts = model.initial_state(), []
-    for start, stop in ((0, burn_in), (burn_in, n_steps)):
-        if stop > start:
-            steps = slice(start, stop)
-            piece = Trajectory(trajectory.actions[steps], trajectory.observations[steps])
-            predictions, end = model.filter_predictors(piece, predictors, state=state)
-            parts.append(predictions)
-            if stop == burn_in:  # the second part continues from, and keeps, this state
-                state = end
-    return {name: np.concatenate([p[name] for p in parts]) for name in predictors}, state
-
-
-def filter_starts(model, pieces, n_steps, burn_in=0, predictors=HSEPSR_MODES):
-    """:func:`filter_both_modes` of many start points at once (the batched protocol).
-
-    All ``pieces`` advance one step at a time
-    (:meth:`~psrcore.base.SequenceModel.filter_predictors_many`; HSE-PSR: one prior per
-    step for every predictor, MAP scored for all start points in one product), over the
-    first ``burn_in`` steps and then the rest. Results differ from the per-start loop of
-    :func:`filter_both_modes` only by summation order, within the bounds stated by
-    :meth:`psrcore.hsepsr.HSEPSR.filter_predictors_many`.
 
     Returns
     -------
@@ -378,7 +354,8 @@ def figure_images(model, tests, start, image_steps, fig4_steps, burn_in, predict
       filtering ``burn_in`` steps from ``start``.
     """
     rows = np.asarray(fig4_steps) - 1
-    predictions, _ = filter_both_modes(model, tests[0], int(rows.max()) + 1)
+    predictions, _ = filter_starts(model, tests[:1], int(rows.max()) + 1)
+    predictions = {name: values[0] for name, values in predictions.items()}
     images = {
         "fig4_steps": np.asarray(fig4_steps, dtype=np.int64),
         "fig4_expected": predictions["expected"][rows],
@@ -391,11 +368,11 @@ def figure_images(model, tests, start, image_steps, fig4_steps, burn_in, predict
     chunk, offset = (int(v) for v in start)
     window = slice(offset, offset + max(n_filter, burn_in + predict_steps))
     piece = Trajectory(tests[chunk].actions[window], tests[chunk].observations[window])
-    predictions, state = filter_both_modes(model, piece, n_filter, burn_in)
+    predictions, states = filter_starts(model, [piece], n_filter, burn_in)
     future = piece.actions[burn_in : burn_in + predict_steps]
-    long_range = model.predict_sequence(state, future, mode="expected")
+    long_range = model.predict_sequence(states[0], future, mode="expected")
     images.update(
-        fig5c_expected=predictions["expected"][cols],
+        fig5c_expected=predictions["expected"][0, cols],
         fig5c_actual=piece.observations[cols],
         fig5d_expected=long_range[cols],
         fig5d_actual=piece.observations[burn_in + cols],

@@ -110,6 +110,8 @@ rule bench_hsepsr:
             "--rank": WAM["bench"]["hsepsr_rank"],
             "--steps": WAM["bench"]["hsepsr_steps"],
             "--dense-steps": WAM["bench"]["hsepsr_steps"],
+            "--starts": WAM["bench"]["hsepsr_starts"],
+            "--batch-steps": WAM["bench"]["hsepsr_batch_steps"],
             "--threads": workflow.cores,
         },
     script:

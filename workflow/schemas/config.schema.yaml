@@ -445,7 +445,7 @@ properties:
         type: object
         additionalProperties: false
         required: [hsepsr_frames, hsepsr_small_frames, hsepsr_dense_frames, hsepsr_rank,
-                   hsepsr_steps, wam_frames]
+                   hsepsr_steps, hsepsr_starts, hsepsr_batch_steps, wam_frames]
         properties:
           # the benchmark's babbling holds each target 10-60 frames: fewer than ~300 frames
           # can leave the median trick without distinct actions
@@ -454,4 +454,6 @@ properties:
           hsepsr_dense_frames: {type: integer, minimum: 300}
           hsepsr_rank: {$ref: "#/$defs/positive_int"}
           hsepsr_steps: {$ref: "#/$defs/positive_int"}
+          hsepsr_starts: {$ref: "#/$defs/positive_int"}
+          hsepsr_batch_steps: {$ref: "#/$defs/positive_int"}
           wam_frames: {$ref: "#/$defs/positive_int"}

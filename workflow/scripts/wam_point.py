@@ -4,7 +4,6 @@ from psrcore.experiments.wam import DECLARATION, load_chunk, run_point
 from psrcore.selection import point_values, read_chosen
 from psrcore.utils import (
     limit_blas_threads,
-    log_progress,
     log_to_file,
     save_run_params,
     write_table,
@@ -24,7 +23,6 @@ with limit_blas_threads(snakemake.threads):
         snakemake.params.model,
         snakemake.params.evaluation,
         chosen,
-        log_progress("start points"),
     )
 write_table(steps, snakemake.output.steps)
 write_table(metrics, snakemake.output.metrics)

@@ -4,7 +4,6 @@ from psrcore.experiments.wam import load_chunk, run_validation
 from psrcore.selection import point_values
 from psrcore.utils import (
     limit_blas_threads,
-    log_progress,
     log_to_file,
     save_run_params,
     write_table,
@@ -22,7 +21,6 @@ with limit_blas_threads(snakemake.threads):
         point,
         snakemake.params.model,
         snakemake.params.evaluation,
-        log_progress("start points"),
     )
 log.info("validation scores:\n%s", scores.to_string())
 write_table(scores, snakemake.output.scores)
