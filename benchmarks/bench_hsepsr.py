@@ -14,9 +14,9 @@ In one run, capped to ``--threads`` BLAS threads:
   (fit, steps/s) and its agreement with the low-rank model on the same data;
 * batched evaluation at T = 30,000 (target >= 1000 steps/s): ``--starts`` start points
   of ``--batch-steps`` steps each, filtered and predicted in both modes (one prior per
-  step for both) by ``filter_predictors_many``, beside the per-start loop of
-  ``filter_predictors`` (the arm experiment's code path before batching) on the same
-  start points, and their largest differences.
+  step for both) by ``filter_predictors_many`` on one BLAS thread and on ``--threads``,
+  beside the per-start loop of ``filter_predictors`` (the arm experiment's code path
+  before batching) on the same start points, and their largest differences.
 
 Usage: python benchmarks/bench_hsepsr.py --output results/bench/hsepsr.json
 """
@@ -143,19 +143,32 @@ def _timed(function):
     return result, time.perf_counter() - start, time.process_time() - cpu
 
 
-def bench_batched(model, pieces):
-    """Filter + predict in both modes: batched over start points vs the per-start loop."""
+def bench_batched(model, pieces, threads):
+    """Filter + predict in both modes: batched over start points vs the per-start loop.
+
+    The batched form runs on one BLAS thread (as a one-thread Snakemake job runs it) and
+    on ``threads``; the per-start loop pins one thread itself (``psrcore.hsepsr``).
+    """
     n_steps = sum(len(piece) for piece in pieces)
-    (batched, batched_ends), wall, cpu = _timed(
+    with limit_blas_threads(1):
+        (batched, batched_ends), wall, cpu = _timed(
+            lambda: model.filter_predictors_many(pieces, BOTH_MODES)
+        )
+    _, threaded_wall, threaded_cpu = _timed(
         lambda: model.filter_predictors_many(pieces, BOTH_MODES)
     )
     loop, loop_wall, loop_cpu = _timed(
         lambda: [model.filter_predictors(piece, BOTH_MODES) for piece in pieces]
     )
-    result = {"n_starts": len(pieces), "steps": n_steps}
-    for name, seconds, cpu_s in (("batched", wall, cpu), ("loop", loop_wall, loop_cpu)):
+    result = {"n_starts": len(pieces), "steps": n_steps, "threads": threads}
+    for name, seconds, cpu_s in (
+        ("batched", wall, cpu),
+        ("batched_threads", threaded_wall, threaded_cpu),
+        ("loop", loop_wall, loop_cpu),
+    ):
         result[name] = {"steps_per_s": n_steps / seconds, "cpu_ms_per_step": 1e3 * cpu_s / n_steps}
     result["speedup"] = loop_wall / wall
+    result["speedup_threads"] = loop_wall / threaded_wall
     expected = np.concatenate(batched["expected"]) - np.concatenate(
         [p["expected"] for p, _ in loop]
     )
@@ -165,6 +178,7 @@ def bench_batched(model, pieces):
         "expected_m": float(np.abs(expected).max()),
     }
     result["map_frames_equal_fraction"] = float(same_map.all(axis=1).mean())
+    result["load_average_1min"] = os.getloadavg()[0]
     return result
 
 
@@ -221,7 +235,7 @@ def main(argv=None):
     with limit_blas_threads(args.threads):
         large, model = bench_low_rank(args.frames, args.rank, test, args.steps, seed=1)
         large["peak_rss_gib"] = _peak_rss_gib()
-        batched = bench_batched(model, pieces)
+        batched = bench_batched(model, pieces, args.threads)
         del model
         small, _ = bench_low_rank(args.small_frames, args.rank, test, args.steps, seed=2)
         dense = bench_dense(args.dense_frames, args.rank, test, args.dense_steps, seed=3)
@@ -246,6 +260,7 @@ def main(argv=None):
             "real_time_expected": large["expected"]["steps_per_s"] >= 30.0,
             "real_time_map": large["map"]["steps_per_s"] >= 30.0,
             "batched_both_modes": batched["batched"]["steps_per_s"] >= 1000.0,
+            "batched_both_modes_threads": batched["batched_threads"]["steps_per_s"] >= 1000.0,
         },
         "load_average_1min_at_end": os.getloadavg()[0],
     }

@@ -38,8 +38,8 @@ def conjugate_gradient_many(matmat, rhs, max_iters, tol=1e-10):
     return solution
 
 
-def map_argmax(u, head_columns, tail_norms, factor):
-    """Row-wise exact ``argmax_j u_i . l_j`` over the T rows ``l_j`` of ``factor``.
+def map_argmax(u, head_columns, tail_norms, factor, max_candidates):
+    """Row-wise ``argmax_j u_i . l_j`` over the T rows ``l_j`` of ``factor``.
 
     The MAP prediction of paper 001, eq. 21: ``u = Lbar_O^T m^a`` and ``l_j`` is frame j's
     row of the observation factor ``L_O`` (``||l_j|| <= 1``, a Gaussian kernel's
@@ -48,11 +48,11 @@ def map_argmax(u, head_columns, tail_norms, factor):
     rest of a score is at most ``||u_tail|| ||l_j,tail||`` (Cauchy-Schwarz, ``tail_norms``
     of shape (T,)), and the float32 head is within ``margin = 2 (K + 1) eps32 ||u||`` of
     its exact value. A frame can win only if its upper bound reaches a lower bound of
-    the best score; those frames are rescored in full (float64 on ``factor``'s rows) and
-    the first frame of the highest score wins, as ``np.argmax`` picks. The result is the
-    argmax of the full scores, not an approximation. Pivoted Cholesky puts most of the
-    kernel in the first columns, so few frames are rescored (about 15 of 30,000 at rank
-    1000 with K = 256 on the benchmark's arm images).
+    the best score. A row with at most ``max_candidates`` such frames rescores them in
+    full (float64 on ``factor``'s rows): the exact argmax, the first frame of the highest
+    score as ``np.argmax`` picks. A row with more (near-ties everywhere, as runs of nearly
+    equal depth frames give) takes the full float32 product with every frame instead:
+    the argmax to float32 round-off, the per-step path's precision.
 
     Parameters
     ----------
@@ -62,6 +62,8 @@ def map_argmax(u, head_columns, tail_norms, factor):
     tail_norms : ndarray of shape (T,)
         ``||factor[j, K:]||``.
     factor : ndarray of float32 of shape (T, r_O)
+    max_candidates : int
+        Most frames a row rescores before it takes the full product.
 
     Returns
     -------
@@ -72,11 +74,24 @@ def map_argmax(u, head_columns, tail_norms, factor):
     u_tail = np.linalg.norm(u[:, head:], axis=1)
     margin = 2 * (head + 1) * np.finfo(np.float32).eps * np.linalg.norm(u, axis=1)
     top = np.argmax(scores, axis=1)
-    rows = np.arange(len(u))
-    floor = scores[rows, top] - margin - u_tail * tail_norms[top]  # <= the best score
+    floor = scores[np.arange(len(u)), top] - margin - u_tail * tail_norms[top]  # <= best
     # frame j can reach the floor only if head_j + margin + ||u_tail|| ||l_j,tail|| does
     reach = floor - margin - u_tail * tail_norms.max(initial=0.0)
-    rows, frames = np.divmod(np.flatnonzero(scores >= reach[:, None]), scores.shape[1])
+    candidates = scores >= reach[:, None]
+    best = np.empty(len(u), dtype=np.intp)
+    dense = np.count_nonzero(candidates, axis=1) > max_candidates
+    if dense.any():
+        best[dense] = np.argmax(u[dense].astype(np.float32) @ factor.T, axis=1)
+    sparse = np.flatnonzero(~dense)
+    if len(sparse):
+        best[sparse] = _rescore(u[sparse], scores[sparse], candidates[sparse], floor[sparse],
+                                margin[sparse], u_tail[sparse], tail_norms, factor)  # fmt: skip
+    return best
+
+
+def _rescore(u, scores, candidates, floor, margin, u_tail, tail_norms, factor):
+    """Exact argmax per row among its candidate frames whose upper bound reaches ``floor``."""
+    rows, frames = np.divmod(np.flatnonzero(candidates), scores.shape[1])
     upper = scores[rows, frames] + margin[rows] + u_tail[rows] * tail_norms[frames]
     keep = upper >= floor[rows]
     rows, frames = rows[keep], frames[keep]

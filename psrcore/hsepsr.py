@@ -71,10 +71,13 @@ iteration for all n systems at once, on the full index set (``D`` is zero off ea
 support, so that is each support's system), and MAP regroups the scores as
 ``u . l_j`` with ``u = Lbar_O^T m^a`` and ``l_j`` the row of L_O of frame j: one
 product of all n priors against the first 256 columns of every frame, a Cauchy-Schwarz
-bound on the rest, and an exact rescoring of the few frames the bound cannot rule out
+bound on the rest, and an exact rescoring of the frames the bound cannot rule out; a
+prior that leaves more than T / 32 of them (near-ties, as runs of nearly equal depth
+frames give) takes the full product with every frame instead
 (``HSEPSR._map_frames``). Only summation order differs from the per-step path.
 """
 
+import contextlib
 import numbers
 
 import numpy as np
@@ -97,6 +100,7 @@ __all__ = ["HSEPSR"]
 MODES = ("expected", "map")
 _VANISHING = 1e-12
 _MAP_HEAD = 256  # columns of L_O in the batched MAP search (HSEPSR._map_frames)
+_MAP_DENSE_FRACTION = 32  # a row with over T / 32 MAP candidates takes the full product
 _BLAS = {}
 
 
@@ -111,6 +115,17 @@ def _one_blas_thread():
     if "controller" not in _BLAS:
         _BLAS["controller"] = ThreadpoolController()
     return _BLAS["controller"].limit(limits=1, user_api="blas")
+
+
+def _batch_blas_threads(n_sequences):
+    """Context of a batched step over ``n_sequences``: the caller's BLAS threads from 16 on.
+
+    From about 16 rows the batched products are matrix-matrix and compute bound, so more
+    threads do speed them up (the caller caps them, as a Snakemake job caps them to its
+    ``threads``); smaller batches are matrix-vector products like a single step's and run
+    in one thread (:func:`_one_blas_thread`).
+    """
+    return contextlib.nullcontext() if n_sequences >= 16 else _one_blas_thread()
 
 
 def _check_positive(name, value, allow_zero=False):
@@ -595,15 +610,21 @@ class HSEPSR(SequenceModel, BaseEstimator):
         observations and one conjugate-gradient iteration for all n systems at a time
         (each on its own support, stopping as the per-step solve does).
 
-        Only the summation order differs from per-sequence :meth:`filter_predictors`.
-        The tests bound the difference: states within 1e-9 (absolute; a state sums to
-        1), expected predictions within 1e-6 of the prediction's scale, and a MAP frame
-        whose score is within 1e-5 of the per-step frame's (the per-step scores are
-        float32, relative round-off ~1e-7 x rank).
+        From 16 sequences on, the products use the caller's BLAS threads (the per-step
+        path pins one).
 
-        Parameters, Returns
-        -------------------
-        As :meth:`psrcore.base.SequenceModel.filter_predictors_many`.
+        Only the summation order differs from per-sequence :meth:`filter_predictors`; the
+        tests bound the difference. States: within 1e-9 (absolute; a state sums to 1) for
+        float64 observations; float32 observations (depth images) meet the pivots in
+        float32 kernels on both paths, whose different round-off leaves states within
+        1e-6 (2.7e-8 measured at T = 30,000, rank 1000, ``benchmarks/bench_hsepsr.py``).
+        Expected predictions: within 1e-6 of their scale (float64), 1e-5 relative
+        (float32). MAP: the same training frame, or one whose score is within 1e-5
+        (relative) of the per-step frame's, the round-off of the per-step float32 scores
+        (0.05% of the frames at T = 30,000).
+
+        Parameters and returns are those of
+        :meth:`psrcore.base.SequenceModel.filter_predictors_many`.
         """
         trajectories = as_trajectory_list(trajectories)
         restart = check_on_invalid(on_invalid)
@@ -635,7 +656,7 @@ class HSEPSR(SequenceModel, BaseEstimator):
         padded = stack_padded(actions)
         shape = (len(actions), lengths.max(initial=0), self.n_features_)
         predictions = {name: np.empty(shape) for name in predictors}
-        with self._step_context():
+        with _batch_blas_threads(len(actions)):
             for t in range(shape[1]):
                 active = np.flatnonzero(lengths > t)
                 priors, _ = self._propagate_many(current[active], padded[active, t], False)
@@ -663,7 +684,7 @@ class HSEPSR(SequenceModel, BaseEstimator):
         states = np.empty((*shape, self.rank_)) if keep_states else None
         restarts = np.zeros(shape, dtype=bool)
         current = starts.copy()
-        with self._step_context():
+        with _batch_blas_threads(len(trajectories)):
             for t in range(n_steps):
                 active = np.flatnonzero(lengths > t)
                 priors, unseen = self._propagate_many(current[active], actions[active, t], restart)
@@ -716,15 +737,16 @@ class HSEPSR(SequenceModel, BaseEstimator):
         """Eq. 21 "map" for a batch: the training frame j maximising <mu_O, phi(o_j)>.
 
         :func:`psrcore._hsepsr_batched.map_argmax` on ``u = Lbar_O^T m^a`` (the per-step
-        scores ``m^a Lbar_O L_O^T`` regrouped as ``u . l_j``): the exact argmax of the
-        full scores, from one product of all priors against the first ``_MAP_HEAD``
-        columns of every frame.
+        scores ``m^a Lbar_O L_O^T`` regrouped as ``u . l_j``), from one product of all
+        priors against the first ``_MAP_HEAD`` columns of every frame; a prior with more
+        than T / ``_MAP_DENSE_FRACTION`` candidate frames takes the full product.
         """
         return map_argmax(
             priors @ self._observation_means,
             self._map_head,
             self._map_tail_norms,
             self._map_factor,
+            max_candidates=len(self._map_factor) // _MAP_DENSE_FRACTION,
         )
 
     def _condition_many(self, priors, observations):

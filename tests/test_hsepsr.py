@@ -5,7 +5,7 @@ import pytest
 from linear_gaussian import LinearGaussianSystem
 from sklearn.base import clone
 
-from psrcore._hsepsr_batched import conjugate_gradient_many
+from psrcore._hsepsr_batched import conjugate_gradient_many, map_argmax
 from psrcore._hsepsr_reference import DenseHSEPSR
 from psrcore.baselines import KernelRegression, NearestNeighbor
 from psrcore.data import Trajectory
@@ -363,3 +363,28 @@ def test_batched_conjugate_gradient_solves_each_row_as_the_single_solve():
     np.testing.assert_array_equal(capped[0], 0.0)
     step = rhs[1] @ rhs[1] / (rhs[1] @ matmat(rhs[1:2], [1])[0])
     np.testing.assert_allclose(capped[1], step * rhs[1], rtol=1e-12)
+
+
+@pytest.mark.parametrize("head", [1, 6, 20])
+@pytest.mark.parametrize("max_candidates", [0, 5, 300])
+def test_map_argmax_is_the_argmax_of_every_frame_score(head, max_candidates):
+    """Pruned rescoring (few candidates), the full product (many) or a mix of the two."""
+    rng = np.random.default_rng(head)
+    # a factor whose columns carry less and less (pivoted Cholesky), rows of norm <= 1
+    factor = rng.normal(size=(300, 20)) * 0.7 ** np.arange(20)
+    factor /= np.maximum(np.linalg.norm(factor, axis=1, keepdims=True), 1.0)
+    factor = factor.astype(np.float32)
+    u = rng.normal(size=(40, 20)) * 0.7 ** np.arange(20)
+    best = map_argmax(
+        u,
+        np.ascontiguousarray(factor[:, :head].T),
+        np.linalg.norm(factor[:, head:].astype(np.float64), axis=1),
+        factor,
+        max_candidates,
+    )
+    scores = u @ factor.T.astype(np.float64)
+    rows = np.arange(len(u))
+    gap = scores[rows, np.argmax(scores, axis=1)] - scores[rows, best]
+    assert np.all(gap <= 1e-5 * np.abs(scores).max(axis=1))
+    if max_candidates == 300:  # every row rescored exactly: the float64 argmax itself
+        np.testing.assert_array_equal(best, np.argmax(scores, axis=1))
