@@ -164,8 +164,9 @@ rule wam_validate:
         f"results/benchmarks/wam_validate/{WAM_VALIDATION_SPACE.wildcard_pattern}.tsv"
     conda:
         "../envs/psrcore.yaml"
-    # one core: a filter step is single-threaded BLAS (psrcore.hsepsr), so a second thread
-    # only speeds the fit; at paper scale a point took 351 s on one thread, 372 s on two
+    # one core: all start points are filtered at once (psrcore.hsepsr batched forms) on the
+    # job's one BLAS thread while another job takes the second core; at paper scale a test
+    # point took 306 s with the per-start loop and 98 s batched (57 s CPU, load 9)
     threads: 1
     resources:
         **get_resources("wam_validate"),
