@@ -3,7 +3,13 @@
 import numpy as np
 import pytest
 
-from psrcore.data import Trajectory, load_trajectories, save_trajectories, suffix_windows
+from psrcore.data import (
+    Trajectory,
+    load_trajectories,
+    save_trajectories,
+    stack_padded,
+    suffix_windows,
+)
 
 
 def test_suffix_windows_hand_checked():
@@ -97,3 +103,12 @@ def test_continuous_actions(tmp_path):
 
     with pytest.raises(TypeError, match="TPSR needs discrete actions"):
         TPSR().fit(trajectory)
+
+
+def test_stack_padded_zero_pads_to_the_longest():
+    arrays = [np.arange(6).reshape(3, 2), np.array([[7, 8]]), np.zeros((0, 2), dtype=int)]
+    padded = stack_padded(arrays)
+    assert padded.shape == (3, 3, 2) and padded.dtype == arrays[0].dtype
+    np.testing.assert_array_equal(padded[0], arrays[0])
+    np.testing.assert_array_equal(padded[1], [[7, 8], [0, 0], [0, 0]])
+    np.testing.assert_array_equal(padded[2], 0)
