@@ -61,8 +61,23 @@ observation). Clipped weights are exactly zero, so eq. 20 is solved on the
 support only, in the symmetric form ``D (D Gbar D + mu_O I)^-1 D kbar`` with
 ``D = diag(m^a)^(1/2)`` by conjugate gradients: its condition number is at
 most ``1 + 1/mu_O`` because ``trace(D Gbar D) <= 1``.
+
+Batched evaluation
+------------------
+``filter_predictors_many``, ``predict_sequence_many`` and ``filter_many`` advance n
+sequences (start points) one step at a time, so each of eqs. 18-21 becomes a product
+of an (n, r) block instead of n matrix-vector products: eq. 20 runs one conjugate-gradient
+iteration for all n systems at once, on the full index set (``D`` is zero off each
+support, so that is each support's system), and MAP regroups the scores as
+``u . l_j`` with ``u = Lbar_O^T m^a`` and ``l_j`` the row of L_O of frame j: one
+product of all n priors against the first 256 columns of every frame, a Cauchy-Schwarz
+bound on the rest, and an exact rescoring of the frames the bound cannot rule out; a
+prior that leaves more than T / 32 of them (near-ties, as runs of nearly equal depth
+frames give) takes the full product with every frame instead
+(``HSEPSR._map_frames``). Only summation order differs from the per-step path.
 """
 
+import contextlib
 import numbers
 
 import numpy as np
@@ -72,8 +87,9 @@ from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 from threadpoolctl import ThreadpoolController
 
+from psrcore._hsepsr_batched import conjugate_gradient_many, map_argmax
 from psrcore.base import SequenceModel, check_on_invalid
-from psrcore.data import as_trajectory_list
+from psrcore.data import as_trajectory_list, stack_padded
 from psrcore.exceptions import InvalidStateError, UnseenActionError
 from psrcore.kernels import GaussianKernel, incomplete_cholesky, subsample_median_bandwidth
 from psrcore.utils.random import check_random_state
@@ -83,6 +99,8 @@ __all__ = ["HSEPSR"]
 
 MODES = ("expected", "map")
 _VANISHING = 1e-12
+_MAP_HEAD = 256  # columns of L_O in the batched MAP search (HSEPSR._map_frames)
+_MAP_DENSE_FRACTION = 32  # a row with over T / 32 MAP candidates takes the full product
 _BLAS = {}
 
 
@@ -97,6 +115,17 @@ def _one_blas_thread():
     if "controller" not in _BLAS:
         _BLAS["controller"] = ThreadpoolController()
     return _BLAS["controller"].limit(limits=1, user_api="blas")
+
+
+def _batch_blas_threads(n_sequences):
+    """Context of a batched step over ``n_sequences``: the caller's BLAS threads from 16 on.
+
+    From about 16 rows the batched products are matrix-matrix and compute bound, so more
+    threads do speed them up (the caller caps them, as a Snakemake job caps them to its
+    ``threads``); smaller batches are matrix-vector products like a single step's and run
+    in one thread (:func:`_one_blas_thread`).
+    """
+    return contextlib.nullcontext() if n_sequences >= 16 else _one_blas_thread()
 
 
 def _check_positive(name, value, allow_zero=False):
@@ -233,7 +262,7 @@ class HSEPSR(SequenceModel, BaseEstimator):
     ``predict_from_prior(prior, mode)`` is eq. 21 in ``mode`` "expected" (the weighted
     average of training observations) or "map" (the most probable training observation),
     and ``condition(prior, observation)`` is eq. 20; ``update`` and ``predict(state,
-    action, mode=...)`` compose them. ``filter_many`` batches eqs. 18-19 over sequences.
+    action, mode=...)`` compose them. The ``*_many`` forms batch all of it over sequences.
 
     Parameters
     ----------
@@ -453,6 +482,12 @@ class HSEPSR(SequenceModel, BaseEstimator):
         # MAP: scores_j = <mu_O, phi(o_j)> = sum_c m^a_c (Lbar_O L_O^T)[c, j]
         self._map_scores = np.asarray(mean["observations"] @ obs.factor.T, dtype=np.float32)
         self._map_observations, self._map_rows = observations, samples
+        # batched MAP (_map_frames): the same scores as u . l_j, u = Lbar_O^T m^a
+        head = min(_MAP_HEAD, obs.factor.shape[1])
+        self._observation_means = mean["observations"]
+        self._map_factor = obs.factor.astype(np.float32)
+        self._map_head = np.ascontiguousarray(self._map_factor[:, :head].T)
+        self._map_tail_norms = np.linalg.norm(obs.factor[:, head:], axis=1)
 
     # -------------------------------------------------------------- filter
     def initial_state(self):
@@ -541,14 +576,12 @@ class HSEPSR(SequenceModel, BaseEstimator):
         """With no observation the action-conditioned masses are the next state (§VI-B)."""
         return prior
 
+    # ------------------------------------------------------------ batches
     def filter_many(self, trajectories, *, on_invalid="raise", return_restarts=False):
-        """:meth:`filter` of every trajectory, eqs. 18-19 batched over the sequences.
+        """:meth:`filter` of every trajectory, all advancing one step at a time.
 
-        All sequences advance one step at a time: eq. 18 is one (rank_, rank_) x
-        (rank_, n_sequences) product and eq. 19 one kernel block of the actions against
-        the pivots; eq. 20 (a conjugate-gradient solve on each state's support) runs per
-        sequence. The result equals per-sequence :meth:`filter` up to round-off in those
-        products (the tests bound the difference by 1e-9).
+        The batched step of :meth:`filter_predictors_many` without predictions; the same
+        bound on the difference from per-sequence :meth:`filter` holds.
 
         Returns
         -------
@@ -558,37 +591,184 @@ class HSEPSR(SequenceModel, BaseEstimator):
         """
         trajectories = as_trajectory_list(trajectories)
         restart = check_on_invalid(on_invalid)
-        lengths = np.array([len(t) for t in trajectories])
-        states = [np.empty((n, self.rank_)) for n in lengths]
-        restarts = [np.zeros(n, dtype=bool) for n in lengths]
-        current = np.tile(self.initial_state(), (len(trajectories), 1))
-        with self._step_context():
-            for t in range(lengths.max()):
-                active = np.flatnonzero(lengths > t)
-                priors, unseen = self._propagate_many(
-                    current[active], [trajectories[i].actions[t] for i in active], restart
-                )
-                for row, index in enumerate(active):
-                    if unseen[row]:
-                        current[index], restarts[index][t] = self.initial_state_, True
-                    else:
-                        observation = trajectories[index].observations[t]
-                        current[index] = self._condition(priors[row], observation)
-                    states[index][t] = current[index]
+        starts = self._start_states(None, len(trajectories))
+        _, _, states, restarts = self._filter_batch(trajectories, starts, {}, restart, True)
+        states = [states[i, : len(t)] for i, t in enumerate(trajectories)]
+        restarts = [restarts[i, : len(t)] for i, t in enumerate(trajectories)]
         return (states, restarts) if return_restarts else states
+
+    def filter_predictors_many(
+        self, trajectories, predictors, *, states=None, on_invalid="raise", return_restarts=False
+    ):
+        """:meth:`filter_predictors` of every trajectory, all advancing one step at a time.
+
+        A step of the n sequences still running is a few matrix products: eqs. 18-19 one
+        (n, rank_) x (rank_, rank_) product and one kernel block of the actions against the
+        pivots; one prior per step serves every predictor (eq. 21, :meth:`_predict_many`:
+        "expected" one product with the cluster-mean observations, "map" one product of
+        all n priors against the training frames); eq. 20 one kernel block of the
+        observations and one conjugate-gradient iteration for all n systems at a time
+        (each on its own support, stopping as the per-step solve does).
+
+        From 16 sequences on, the products use the caller's BLAS threads (the per-step
+        path pins one).
+
+        Only the summation order differs from per-sequence :meth:`filter_predictors`; the
+        tests bound the difference. States: within 1e-9 (absolute; a state sums to 1) for
+        float64 observations; float32 observations (depth images) meet the pivots in
+        float32 kernels on both paths, whose different round-off leaves states within
+        1e-6 (2.7e-8 measured at T = 30,000, rank 1000, ``benchmarks/bench_hsepsr.py``).
+        Expected predictions: within 1e-6 of their scale (float64), 1e-5 relative
+        (float32). MAP: the same training frame, or one whose score is within 1e-5
+        (relative) of the per-step frame's, the round-off of the per-step float32 scores
+        (0.05% of the frames at T = 30,000).
+
+        Parameters and returns are those of
+        :meth:`psrcore.base.SequenceModel.filter_predictors_many`.
+        """
+        trajectories = as_trajectory_list(trajectories)
+        restart = check_on_invalid(on_invalid)
+        starts = self._start_states(states, len(trajectories))
+        predictions, ends, _, restarts = self._filter_batch(
+            trajectories, starts, predictors, restart, False
+        )
+        predictions = {
+            name: [values[i, : len(t)] for i, t in enumerate(trajectories)]
+            for name, values in predictions.items()
+        }
+        restarts = [restarts[i, : len(t)] for i, t in enumerate(trajectories)]
+        return (predictions, ends, restarts) if return_restarts else (predictions, ends)
+
+    def predict_sequence_many(self, states, actions, predictors):
+        """:meth:`predict_sequence` from each state, all advancing one step at a time.
+
+        Each step is eqs. 18-19 for all sequences still running and one prediction per
+        predictor from that one prior (:meth:`_predict_many`); the next state is the prior
+        (:meth:`_marginalise`). Differences from the per-sequence loop are bounded as in
+        :meth:`filter_predictors_many`.
+
+        Returns
+        -------
+        dict of name to list of ndarray of shape (n_actions_i, n_features)
+        """
+        lengths = np.array([len(sequence) for sequence in actions])
+        current = self._start_states(states, len(actions))
+        padded = stack_padded(actions)
+        shape = (len(actions), lengths.max(initial=0), self.n_features_)
+        predictions = {name: np.empty(shape) for name in predictors}
+        with _batch_blas_threads(len(actions)):
+            for t in range(shape[1]):
+                active = np.flatnonzero(lengths > t)
+                priors, _ = self._propagate_many(current[active], padded[active, t], False)
+                for name, options in predictors.items():
+                    predictions[name][active, t] = self._predict_many(priors, **options)
+                current[active] = priors  # _marginalise
+        return {
+            name: [values[i, :n] for i, n in enumerate(lengths)]
+            for name, values in predictions.items()
+        }
+
+    def _filter_batch(self, trajectories, starts, predictors, restart, keep_states):
+        """All sequences one step at a time: (predictions, end states, states, restarts).
+
+        Predictions are (n_sequences, n_steps, n_features) per predictor (NaN where a
+        step restarted or after a sequence's end); states (n_sequences, n_steps, rank_)
+        only if ``keep_states``; restarts (n_sequences, n_steps) bool.
+        """
+        lengths = np.array([len(t) for t in trajectories])
+        actions = stack_padded([t.actions for t in trajectories])
+        observations = stack_padded([t.observations for t in trajectories])
+        n_steps = lengths.max(initial=0)
+        shape = (len(trajectories), n_steps)
+        predictions = {name: np.full((*shape, self.n_features_), np.nan) for name in predictors}
+        states = np.empty((*shape, self.rank_)) if keep_states else None
+        restarts = np.zeros(shape, dtype=bool)
+        current = starts.copy()
+        with _batch_blas_threads(len(trajectories)):
+            for t in range(n_steps):
+                active = np.flatnonzero(lengths > t)
+                priors, unseen = self._propagate_many(current[active], actions[active, t], restart)
+                seen, priors = active[~unseen], priors[~unseen]
+                for name, options in predictors.items():
+                    predictions[name][seen, t] = self._predict_many(priors, **options)
+                current[seen] = self._condition_many(priors, observations[seen, t])
+                current[active[unseen]] = self.initial_state_
+                restarts[active[unseen], t] = True
+                if keep_states:
+                    states[active, t] = current[active]
+        return predictions, current, states, restarts
+
+    def _action_vectors(self, actions, restart):
+        """A batch of actions as vectors (one-hot if discrete) and the unseen-action mask."""
+        if not self.discrete_actions_:
+            vectors = np.asarray(actions, dtype=np.float64)
+            if vectors.shape[1:] != (self.n_action_features_,) or not np.isfinite(vectors).all():
+                raise ValueError(
+                    f"actions must be finite vectors of shape ({self.n_action_features_},)"
+                )
+            return vectors, np.zeros(len(vectors), dtype=bool)
+        actions = np.asarray(actions)
+        if actions.dtype.kind not in "iu":
+            raise TypeError(f"actions of dtype {actions.dtype} must be integer indices")
+        unseen = (actions < 0) | (actions >= self.n_actions_)
+        if unseen.any() and not restart:
+            bad = actions[unseen][0]
+            raise UnseenActionError(f"action={bad} must be in [0, {self.n_actions_})")
+        return np.eye(self.n_actions_)[np.where(unseen, 0, actions)], unseen
 
     def _propagate_many(self, states, actions, restart):
         """Eqs. 18-19 for a batch of states and actions; also the unseen-action mask."""
         extended = positive_weights(states @ self._transition.T, self.initial_state_)  # eq. 18
-        vectors, unseen = [], np.zeros(len(actions), dtype=bool)
-        for row, action in enumerate(actions):
-            try:
-                vectors.append(self._action_vector(action))
-            except UnseenActionError:
-                if not restart:
-                    raise
-                unseen[row] = True
-                vectors.append(self._action_center)
-        scaled = (np.array(vectors) - self._action_center) / self.bandwidth_action_
+        vectors, unseen = self._action_vectors(actions, restart)
+        scaled = (vectors - self._action_center) / self.bandwidth_action_
         gamma = self._action_pivots.kernel(scaled.T).T @ self._action_operator.T
         return positive_weights(extended * gamma, extended), unseen  # eq. 19
+
+    def _predict_many(self, priors, mode="expected"):
+        """Eq. 21 for a batch of priors (rows), in ``mode`` "expected" or "map"."""
+        if mode == "expected":
+            return (priors.astype(self._dtype) @ self._expected_operator.T).astype(np.float64)
+        if mode != "map":
+            raise ValueError(f"mode={mode!r} must be one of {MODES}")
+        best = self._map_frames(priors)
+        return np.asarray(self._map_observations[self._map_rows[best]], dtype=np.float64)
+
+    def _map_frames(self, priors):
+        """Eq. 21 "map" for a batch: the training frame j maximising <mu_O, phi(o_j)>.
+
+        :func:`psrcore._hsepsr_batched.map_argmax` on ``u = Lbar_O^T m^a`` (the per-step
+        scores ``m^a Lbar_O L_O^T`` regrouped as ``u . l_j``), from one product of all
+        priors against the first ``_MAP_HEAD`` columns of every frame; a prior with more
+        than T / ``_MAP_DENSE_FRACTION`` candidate frames takes the full product.
+        """
+        return map_argmax(
+            priors @ self._observation_means,
+            self._map_head,
+            self._map_tail_norms,
+            self._map_factor,
+            max_candidates=len(self._map_factor) // _MAP_DENSE_FRACTION,
+        )
+
+    def _condition_many(self, priors, observations):
+        """Eq. 20 for a batch of priors, as :meth:`_condition` on each support.
+
+        With ``D = diag(m^a)^(1/2)`` zero off the support, the full system ``(D Gbar D +
+        mu_O I) y = D kbar`` is the support's system and ``y = 0`` off it, so all rows are
+        solved together on the full index set (:func:`conjugate_gradient_many`), each
+        with the iteration cap of the per-step solve.
+        """
+        block = np.asarray(observations, dtype=np.float64)
+        if block.shape[1:] != (self.n_features_,) or not np.isfinite(block).all():
+            raise ValueError(f"observations must be finite vectors of shape ({self.n_features_},)")
+        scaled = (block - self._observation_center) / self.bandwidth_observation_
+        kbar = self._observation_pivots.kernel(scaled.T).T @ self._observation_operator.T
+        root = np.sqrt(priors)
+        support = np.count_nonzero(priors, axis=1)
+        max_iters = np.minimum(np.where(2 * support > self.rank_, self.rank_, support), 1000)
+        gram, mu = self._observation_gram, self._observation_mu
+
+        def matmat(vectors, rows):  # rows of (D Gbar D + mu_O I) v; Gbar is symmetric
+            return root[rows] * ((root[rows] * vectors) @ gram) + mu * vectors
+
+        solution = conjugate_gradient_many(matmat, root * kbar, max_iters)
+        return positive_weights(root * solution, priors)

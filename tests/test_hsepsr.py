@@ -5,10 +5,11 @@ import pytest
 from linear_gaussian import LinearGaussianSystem
 from sklearn.base import clone
 
+from psrcore._hsepsr_batched import conjugate_gradient_many, map_argmax
 from psrcore._hsepsr_reference import DenseHSEPSR
 from psrcore.baselines import KernelRegression, NearestNeighbor
 from psrcore.data import Trajectory
-from psrcore.hsepsr import HSEPSR, positive_weights
+from psrcore.hsepsr import HSEPSR, _conjugate_gradient, positive_weights
 
 BURN_IN = 50
 
@@ -235,3 +236,155 @@ def test_filter_states_are_the_updates_and_end_where_filter_predict_ends():
     _, last = model.filter_predict(test)
     np.testing.assert_allclose(states[-1], last)
     np.testing.assert_allclose(states.sum(axis=1), 1.0)  # probability vectors over clusters
+
+
+# ------------------------------------------------------------------ batched evaluation
+PIXELS = np.linspace(-3.0, 3.0, 16)
+BOTH_MODES = {"expected": {"mode": "expected"}, "map": {"mode": "map"}}
+
+
+def _blob_images(trajectory, rng):
+    """The scalar observation seen as a blob on 16 noisy pixels (a tiny depth image)."""
+    blobs = np.exp(-((PIXELS - trajectory.observations) ** 2))
+    return Trajectory(trajectory.actions, blobs + 0.02 * rng.normal(size=blobs.shape))
+
+
+@pytest.fixture(scope="module", params=[4, 1000])
+def images(request):
+    """An HSE-PSR of blob images whose batched MAP search keeps ``request.param`` columns."""
+    system = LinearGaussianSystem(angle=0.3, noise=0.2, process=0.2)
+    rng = np.random.default_rng(0)
+    train = _blob_images(system.sample(800, rng), rng)
+    tests = [_blob_images(system.sample(n, rng), rng) for n in (25, 9, 40, 40)]
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr("psrcore.hsepsr._MAP_HEAD", request.param)
+        model = HSEPSR(rank=80, ridge=1e-3, observation_ridge=1e-5).fit(train)
+    return model, tests
+
+
+def _map_scores(model, priors):
+    """Float64 scores of every training frame under each prior, from the per-step matrix."""
+    return np.asarray(priors) @ model._map_scores.astype(np.float64)
+
+
+def _check_map(model, priors, frames, reference):
+    """The batched MAP frame is the reference's, or scores within 1e-5 of it (float32)."""
+    scores = _map_scores(model, priors)
+    rows = np.arange(len(priors))
+    gap = scores[rows, reference] - scores[rows, frames]
+    assert np.all(np.abs(gap) <= 1e-5 * np.abs(scores).max(axis=1))
+    assert np.mean(frames == reference) >= 0.9
+
+
+def _frame_indices(model, observations):
+    """Index of each MAP prediction among the training samples' observations."""
+    candidates = model._map_observations[model._map_rows].astype(np.float64)
+    matches = np.all(observations[:, None, :] == candidates[None], axis=2)
+    assert matches.any(axis=1).all()  # every MAP prediction is a training frame
+    return matches.argmax(axis=1)
+
+
+def test_batched_filter_and_predictions_match_the_per_start_loop(images):
+    """filter_predictors_many against a per-step loop of propagate, predict, condition.
+
+    The bounds of its docstring: states within 1e-9, expected predictions within 1e-6 of
+    their scale, MAP frames equal or within float32 round-off of the loop's score.
+    """
+    model, tests = images
+    starts = np.array(
+        [model.filter(Trajectory(t.actions[:5], t.observations[:5]))[-1] for t in tests]
+    )
+    predictions, ends = model.filter_predictors_many(tests, BOTH_MODES, states=starts)
+    for i, test in enumerate(tests):
+        state, priors, expected, maps = starts[i], [], [], []
+        for action, observation in zip(test.actions, test.observations, strict=True):
+            prior = model.propagate(state, action)
+            priors.append(prior)
+            expected.append(model.predict_from_prior(prior, mode="expected"))
+            maps.append(model.predict_from_prior(prior, mode="map"))
+            state = model.condition(prior, observation)
+        np.testing.assert_allclose(ends[i], state, rtol=0, atol=1e-9)
+        scale = np.abs(expected).max()
+        np.testing.assert_allclose(predictions["expected"][i], expected, rtol=0, atol=1e-6 * scale)
+        _check_map(
+            model,
+            priors,
+            _frame_indices(model, predictions["map"][i]),
+            _frame_indices(model, np.array(maps)),
+        )
+
+
+def test_batched_map_is_the_argmax_over_every_training_frame(images):
+    model, _ = images
+    rng = np.random.default_rng(3)
+    # sparse probability vectors over the clusters, as eq. 19 leaves them
+    priors = rng.dirichlet(np.full(model.rank_, 0.3), size=60)
+    priors[rng.random(priors.shape) < 0.6] = 0.0
+    priors /= priors.sum(axis=1, keepdims=True)
+    frames = _frame_indices(model, model._predict_many(priors, mode="map"))
+    _check_map(model, priors, frames, np.argmax(_map_scores(model, priors), axis=1))
+    with pytest.raises(ValueError, match="mode='median' must be one of"):
+        model._predict_many(priors, mode="median")
+
+
+def test_batched_long_range_predictions_match_the_loop(images):
+    model, tests = images
+    starts = model.filter_predictors_many(tests, {})[1]
+    long_range = model.predict_sequence_many(starts, [t.actions for t in tests], BOTH_MODES)
+    for i, test in enumerate(tests):
+        for name, options in BOTH_MODES.items():
+            single = model.predict_sequence(starts[i], test.actions, **options)
+            assert long_range[name][i].shape == single.shape
+            if name == "expected":
+                np.testing.assert_allclose(long_range[name][i], single, rtol=0, atol=1e-9)
+            else:  # MAP frames: equal but for float32 near-ties
+                assert np.mean(np.all(long_range[name][i] == single, axis=1)) >= 0.9
+
+
+def test_batched_conjugate_gradient_solves_each_row_as_the_single_solve():
+    rng = np.random.default_rng(2)
+    basis = rng.normal(size=(12, 12))
+    gram, mu = basis @ basis.T / 12, 0.05
+    roots = rng.random((5, 12))
+    roots[rng.random(roots.shape) < 0.4] = 0.0  # supports, as eq. 20 has them
+    rhs = roots * rng.normal(size=roots.shape)
+
+    def matmat(vectors, rows):
+        return roots[rows] * ((roots[rows] * vectors) @ gram) + mu * vectors
+
+    solutions = conjugate_gradient_many(matmat, rhs, np.full(5, 12))
+    for root, row, solution in zip(roots, rhs, solutions, strict=True):
+        system = root[:, None] * gram * root[None] + mu * np.eye(12)
+        np.testing.assert_allclose(solution, np.linalg.solve(system, row), atol=1e-9)
+        single = _conjugate_gradient(lambda v, root=root: root * (gram @ (root * v)) + mu * v, row)
+        np.testing.assert_allclose(solution, single, rtol=1e-10, atol=1e-12)
+    # an iteration cap of 0 leaves the start (zero); of 1, one steepest-descent step
+    capped = conjugate_gradient_many(matmat, rhs, np.array([0, 1, 12, 12, 12]))
+    np.testing.assert_array_equal(capped[0], 0.0)
+    step = rhs[1] @ rhs[1] / (rhs[1] @ matmat(rhs[1:2], [1])[0])
+    np.testing.assert_allclose(capped[1], step * rhs[1], rtol=1e-12)
+
+
+@pytest.mark.parametrize("head", [1, 6, 20])
+@pytest.mark.parametrize("max_candidates", [0, 5, 300])
+def test_map_argmax_is_the_argmax_of_every_frame_score(head, max_candidates):
+    """Pruned rescoring (few candidates), the full product (many) or a mix of the two."""
+    rng = np.random.default_rng(head)
+    # a factor whose columns carry less and less (pivoted Cholesky), rows of norm <= 1
+    factor = rng.normal(size=(300, 20)) * 0.7 ** np.arange(20)
+    factor /= np.maximum(np.linalg.norm(factor, axis=1, keepdims=True), 1.0)
+    factor = factor.astype(np.float32)
+    u = rng.normal(size=(40, 20)) * 0.7 ** np.arange(20)
+    best = map_argmax(
+        u,
+        np.ascontiguousarray(factor[:, :head].T),
+        np.linalg.norm(factor[:, head:].astype(np.float64), axis=1),
+        factor,
+        max_candidates,
+    )
+    scores = u @ factor.T.astype(np.float64)
+    rows = np.arange(len(u))
+    gap = scores[rows, np.argmax(scores, axis=1)] - scores[rows, best]
+    assert np.all(gap <= 1e-5 * np.abs(scores).max(axis=1))
+    if max_candidates == 300:  # every row rescored exactly: the float64 argmax itself
+        np.testing.assert_array_equal(best, np.argmax(scores, axis=1))
