@@ -9,7 +9,7 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from psrcore.srl import AutoEncoder, RoboticPriors
-from psrcore.srl.autoencoder import _layer_sizes, _loss_and_gradient
+from psrcore.srl.autoencoder import _layer_sizes, _loss, _loss_and_gradient
 from psrcore.srl.robotic_priors import _same_label_pairs
 
 
@@ -44,6 +44,16 @@ def test_autoencoder_gradient_matches_finite_differences():
     _, gradient = _loss_and_gradient(params, X, sizes, 2, 0.1)
     expected = _central_differences(lambda p: _loss_and_gradient(p, X, sizes, 2, 0.1)[0], params)
     np.testing.assert_allclose(gradient, expected, rtol=1e-5, atol=1e-8)
+
+
+def test_autoencoder_loss_alone_is_the_loss_of_the_gradient_pass():
+    # early stopping's validation loss skips back-propagation: the same value, bit for bit
+    rng = np.random.default_rng(2)
+    X = rng.normal(size=(30, 6))
+    sizes = _layer_sizes(6, (5,), 2)
+    n_params = sum(n_in * n_out + n_out for n_in, n_out in zip(sizes[:-1], sizes[1:], strict=True))
+    params = 0.5 * rng.normal(size=n_params)
+    assert _loss(params, X, sizes, 1, 0.1) == _loss_and_gradient(params, X, sizes, 1, 0.1)[0]
 
 
 def test_linear_autoencoder_reaches_the_pca_reconstruction():
@@ -127,6 +137,10 @@ def test_robotic_priors_gradient_matches_finite_differences():
     _, gradient = problem.loss_and_gradient(w)
     expected = _central_differences(lambda v: problem.loss_and_gradient(v)[0], w)
     np.testing.assert_allclose(gradient, expected, rtol=1e-5, atol=1e-8)
+    # the loss alone (early stopping's validation loss) is the same value, bit for bit
+    assert problem.loss(w) == problem.loss_and_gradient(w)[0]
+    values, grads = problem.terms(w.reshape(2, 10), gradients=False)
+    assert grads is None and values == problem.terms(w.reshape(2, 10))[0]
 
 
 def test_robotic_priors_losses_match_a_plain_reference():

@@ -53,6 +53,18 @@ def _forward(X, weights, biases, code_layer, layers):
     return activations
 
 
+def _reconstruction_loss(error, weights, alpha):
+    """``L = 1/(2N) (sum_n ||x_hat_n - x_n||^2 + alpha sum_l ||W_l||_F^2)`` of ``error``."""
+    return (np.sum(error**2) + alpha * sum(np.sum(W**2) for W in weights)) / (2 * len(error))
+
+
+def _loss(params, X, sizes, code_layer, alpha):
+    """The loss of :func:`_loss_and_gradient` alone: a forward pass, no back-propagation."""
+    weights, biases = _unpack(params, sizes)
+    X_hat = _forward(X, weights, biases, code_layer, range(len(weights)))[-1]
+    return _reconstruction_loss(X_hat - X, weights, alpha)
+
+
 def _loss_and_gradient(params, X, sizes, code_layer, alpha):
     """Reconstruction loss and its gradient with respect to the flat parameter vector.
 
@@ -64,7 +76,7 @@ def _loss_and_gradient(params, X, sizes, code_layer, alpha):
     n_samples, n_layers = len(X), len(weights)
     activations = _forward(X, weights, biases, code_layer, range(n_layers))
     error = activations[-1] - X
-    loss = (np.sum(error**2) + alpha * sum(np.sum(W**2) for W in weights)) / (2 * n_samples)
+    loss = _reconstruction_loss(error, weights, alpha)
     delta = error / n_samples
     gradients = []
     for layer in range(n_layers - 1, -1, -1):
@@ -197,7 +209,7 @@ class AutoEncoder(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimat
         train, held_out = standardised[:n_fit], standardised[n_fit:]
 
         def validation_loss(params):
-            return _loss_and_gradient(params, held_out, sizes, code_layer, alpha)[0]
+            return _loss(params, held_out, sizes, code_layer, alpha)
 
         params, self.n_iter_, self.stop_reason_, self.validation_loss_ = minimize_lbfgs(
             lambda params: _loss_and_gradient(params, train, sizes, code_layer, alpha),
@@ -213,7 +225,7 @@ class AutoEncoder(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimat
         weights, biases = _unpack(params, sizes)
         self.coefs_ = [W.copy() for W in weights]
         self.intercepts_ = [b.copy() for b in biases]
-        self.loss_ = float(_loss_and_gradient(params, train, sizes, code_layer, alpha)[0])
+        self.loss_ = float(_loss(params, train, sizes, code_layer, alpha))
         return self
 
     @property

@@ -113,20 +113,25 @@ class _PriorProblem:
     weights: dict
     alpha: float
 
-    def terms(self, W):
-        """Unweighted value of every prior and the gradient of each with respect to S."""
+    def terms(self, W, gradients=True):
+        """Unweighted value of every prior and the gradient of each with respect to S.
+
+        ``gradients=False`` returns ``(values, None)`` without the gradients' products (a
+        validation loss needs only the values, which are the same either way).
+        """
         S = self.X @ W.T
         delta = self.D @ S
         delta_i, delta_j, u = self.A_i @ delta, self.A_j @ delta, self.B @ S
         temporal = (delta**2).sum(axis=1).mean() if len(delta) else 0.0
-        grad_temporal = self.D.T @ (2.0 / max(len(delta), 1) * delta)
         proportional, grad_1, grad_2 = _proportionality(delta_i, delta_j)
         repeat, grad_u, grad_v = _repeatability(u, delta_i - delta_j)
         causal, grad_c = _similarity(self.B_c @ S)
         variation, grad_var = _similarity(self.V @ S)
         values = dict(zip(PRIORS, (temporal, proportional, repeat, causal, variation), strict=True))
+        if not gradients:
+            return values, None
         grads = {
-            "temporal": grad_temporal,
+            "temporal": self.D.T @ (2.0 / max(len(delta), 1) * delta),
             "proportionality": self.D.T @ (self.A_i.T @ grad_1 + self.A_j.T @ grad_2),
             "repeatability": self.B.T @ grad_u + self.D.T @ ((self.A_i - self.A_j).T @ grad_v),
             "causality": self.B_c.T @ grad_c,
@@ -134,13 +139,21 @@ class _PriorProblem:
         }
         return values, grads
 
+    def _weighted(self, W, values):
+        """``sum_k weight_k L_k + alpha ||W||^2``."""
+        return float(self.alpha * np.sum(W**2) + sum(self.weights[k] * values[k] for k in PRIORS))
+
+    def loss(self, w_flat):
+        """The loss of :meth:`loss_and_gradient` alone (no gradient products)."""
+        W = w_flat.reshape(-1, self.X.shape[1])
+        return self._weighted(W, self.terms(W, gradients=False)[0])
+
     def loss_and_gradient(self, w_flat):
         """Weighted sum of the priors plus ``alpha ||W||^2``, and its gradient (flat W)."""
         W = w_flat.reshape(-1, self.X.shape[1])
         values, grads = self.terms(W)
-        loss = self.alpha * np.sum(W**2) + sum(self.weights[k] * values[k] for k in PRIORS)
         grad_S = sum(self.weights[k] * grads[k] for k in PRIORS)
-        return float(loss), (grad_S.T @ self.X + 2.0 * self.alpha * W).ravel()
+        return self._weighted(W, values), (grad_S.T @ self.X + 2.0 * self.alpha * W).ravel()
 
 
 class RoboticPriors(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimator):
@@ -409,10 +422,7 @@ class RoboticPriors(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstim
             held_out, _ = self._make_problem(
                 *parts[1], check_random_state(self.random_state, 3), problem.weights
             )
-
-            def validation_loss(w_flat):
-                return held_out.loss_and_gradient(w_flat)[0]
-
+            validation_loss = held_out.loss
         rng = check_random_state(self.random_state, 1)
         initial = rng.normal(size=(self.n_components, X.shape[1])) / np.sqrt(X.shape[1])
         w_flat, self.n_iter_, self.stop_reason_, self.validation_loss_ = minimize_lbfgs(
@@ -428,8 +438,10 @@ class RoboticPriors(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstim
         warn_unless_converged(self, self.stop_reason_, self.max_iter)
         W = w_flat.reshape(self.n_components, X.shape[1])
         self.components_ = W / self._scale
-        self.loss_ = problem.loss_and_gradient(w_flat)[0]
-        self.loss_terms_ = {key: float(value) for key, value in problem.terms(W)[0].items()}
+        self.loss_ = problem.loss(w_flat)
+        self.loss_terms_ = {
+            key: float(value) for key, value in problem.terms(W, gradients=False)[0].items()
+        }
         return self
 
     @property
