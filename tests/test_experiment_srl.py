@@ -3,13 +3,20 @@
 import numpy as np
 import pandas as pd
 import pytest
+from sklearn.decomposition import PCA
 
 from psrcore.data import Trajectory
 from psrcore.experiments.srl import (
     METHODS,
     METRICS,
+    check_methods,
+    combine_methods,
+    fit_prefix,
+    fit_psr,
     history_inputs,
     learned_representations,
+    psr_states,
+    run_point,
     score_rows,
     split_episodes,
     summarise_scores,
@@ -114,3 +121,83 @@ def test_a_fit_that_did_not_converge_is_a_flagged_row():
     _, table = summarise_scores(tidy)
     flags = table.set_index("method")["flag"]
     assert flags["autoencoder"] == "NOT CONVERGED in 1 of 3 seeds" and flags["pca"] == ""
+
+
+TPSR_MODEL = {"window": 2, "n_centers": 12, "n_symbols": 4, "n_observation_centers": 4,
+              "decay": 0.5, "subsequence_length": 2}  # fmt: skip
+TPSR_SETTINGS = {"features": "string", "n_components": 2}
+HSEPSR_MODEL = {"ridge": 1e-3}
+HSEPSR_SETTINGS = {"rank": 20, "n_components": 2}
+
+
+def _jittered(walks, seed=1):
+    """The walks with continuous actions (a jittered step command), as the arm's HSE-PSR takes."""
+    jitter = np.random.default_rng(seed).normal(0, 0.1, (len(walks), len(walks[0]), 1))
+    return [Trajectory(t.actions[:, None] + noise, t.observations, t.labels)
+            for t, noise in zip(walks, jitter, strict=True)]  # fmt: skip
+
+
+def test_fit_prefix_keeps_the_episodes_of_the_first_samples_by_hand():
+    # lengths 5, 1, 3, 6 with window 2 hold 4, 0, 2, 5 histories: cumulative 4, 4, 6, 11
+    walks = [_walks(1, n, seed=n)[0] for n in (5, 1, 3, 6)]
+    assert [len(fit_prefix(walks, 2, n)) for n in (1, 4, 5, 6, 7, 11, 12)] == [1, 1, 3, 3, 4, 4, 4]
+    assert fit_prefix(walks, 2, None) is walks
+
+
+@pytest.mark.parametrize("data", ["inhand", "wam"])
+def test_batched_psr_states_are_the_per_trajectory_filter(data):
+    walks = _walks(n_walks=5, n_steps=30)
+    if data == "wam":
+        walks = _jittered(walks)
+        model, settings, window = HSEPSR_MODEL, HSEPSR_SETTINGS, 1
+    else:
+        model, settings, window = TPSR_MODEL, TPSR_SETTINGS, 2
+    psr, on_invalid = fit_psr(data, walks[:3], settings, model, seed=0)
+    # the per-step reference: each trajectory filtered alone, one update per step
+    reference = np.concatenate([psr.filter(t, on_invalid=on_invalid)[window - 1 :] for t in walks])
+    batched = psr_states(psr, walks, window, on_invalid)
+    # the bound psr_states' docstring states: round-off of the batched products only
+    np.testing.assert_allclose(batched, reference, rtol=0, atol=1e-9 * np.abs(reference).max())
+
+
+def test_points_split_by_method_join_into_the_whole_point():
+    walks = _walks(n_walks=8, n_steps=30)
+    args = ("inhand", walks, TPSR_SETTINGS, TPSR_MODEL, 0, 0.25, 3, 6, 70)
+    scores, states = run_point(*args)
+    parts = [run_point(*args, methods=[method]) for method in METHODS[::-1]]
+    joined_scores, joined_states = combine_methods(parts)
+    pd.testing.assert_frame_equal(joined_scores, scores)
+    assert list(joined_states) == list(states) == list(METHODS)
+    for method in METHODS:
+        np.testing.assert_array_equal(joined_states[method], states[method])
+    # fit rows come last, as one call orders them
+    assert list(scores["metric"].iloc[-4:]) == ["fit_converged", "fit_iterations"] * 2
+    with pytest.raises(ValueError, match="method 'pca' is in more than one part"):
+        combine_methods([parts[0], *parts[2:4], parts[2]])
+
+
+def test_psr_states_of_a_point_are_its_filtered_prefix_reduced_by_pca():
+    # max_fit_samples=70 of 30 histories per episode: only the first 3 fit episodes are
+    # filtered, and PCA (rank 20 -> 2) is fitted on their first 70 states
+    walks = _jittered(_walks(n_walks=8, n_steps=30))
+    _, states = run_point("wam", walks, HSEPSR_SETTINGS, HSEPSR_MODEL, 0, 0.25, 3, 6, 70,
+                          methods="psr")  # fmt: skip
+    fit, evaluate = split_episodes(walks, 0.25)
+    psr, _ = fit_psr("wam", fit, HSEPSR_SETTINGS, HSEPSR_MODEL, seed=0)
+    fit_states, eval_states = (np.concatenate([psr.filter(t) for t in part])
+                               for part in (fit, evaluate))  # fmt: skip
+    expected = PCA(2, random_state=0).fit(fit_states[:70]).transform(eval_states)
+    assert states["psr"].shape == (len(eval_states), 2)
+    np.testing.assert_allclose(states["psr"], expected, rtol=0, atol=1e-7 * np.abs(expected).max())
+
+
+@pytest.mark.parametrize(
+    ("methods", "match"),
+    [(["pca", "pca"], "distinct"), (["lle"], "distinct members"), ([], "at least one")],
+)
+def test_bad_methods_are_named(methods, match):
+    with pytest.raises(ValueError, match=match):
+        check_methods(methods)
+    fit, evaluate = (history_inputs(p, 2, n_actions=2) for p in split_episodes(_walks(), 0.5))
+    with pytest.raises(ValueError, match="psr_states is None"):
+        learned_representations(fit, evaluate, 2, random_state=0, methods=["psr"])

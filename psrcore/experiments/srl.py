@@ -16,6 +16,7 @@ observations, flattened, so that the baselines see what the PSR's features see.
 
 import contextlib
 import logging
+import time
 import warnings
 from dataclasses import dataclass
 
@@ -153,19 +154,6 @@ def _history_part(trajectory, window, n_actions):
     return X, truth, actions[last], starts, last
 
 
-def aligned_states(filter_states, trajectories, window):
-    """PSR states of the steps :func:`history_inputs` keeps (those with a full history).
-
-    ``filter_states(trajectory)`` returns the (n_steps, rank) states after every step.
-    """
-    parts = [
-        filter_states(trajectory)[window - 1 :]
-        for trajectory in as_trajectory_list(trajectories)
-        if len(trajectory) >= window
-    ]
-    return np.concatenate(parts)
-
-
 def split_episodes(trajectories, eval_fraction):
     """The first trajectories to fit on, the last ``eval_fraction`` of them to score on."""
     trajectories = as_trajectory_list(trajectories)
@@ -180,11 +168,114 @@ def split_episodes(trajectories, eval_fraction):
     return trajectories[:-n_eval], trajectories[-n_eval:]
 
 
+def fit_prefix(trajectories, window, max_samples):
+    """The first trajectories that hold the first ``max_samples`` histories (all if None).
+
+    The baselines fit on the first ``max_fit_samples`` histories and the PSR's states enter
+    only for those samples (:func:`learned_representations`): the later fit episodes need
+    neither histories nor filtering, only the PSR's fit.
+    """
+    if max_samples is None:
+        return trajectories
+    counts = np.cumsum([max(len(t) - window + 1, 0) for t in trajectories])
+    return trajectories[: int(np.searchsorted(counts, max_samples)) + 1]
+
+
+@dataclass(frozen=True)
+class _Problem:
+    """What every representation is computed from: the histories, standardised by the fit part."""
+
+    fit: HistoryInputs
+    evaluate: HistoryInputs
+    X_fit: np.ndarray
+    X_eval: np.ndarray
+    n_components: int
+    random_state: int
+    psr_states: tuple | None
+
+
+def _ground_truth(problem):
+    return problem.evaluate.ground_truth, None
+
+
+def _supervised(problem):
+    forest = RandomForestRegressor(
+        n_estimators=100, max_features=0.3, random_state=problem.random_state
+    )
+    truth = problem.fit.ground_truth
+    forest.fit(problem.X_fit, truth.ravel() if truth.shape[1] == 1 else truth)
+    return forest.predict(problem.X_eval).reshape(len(problem.X_eval), -1), None
+
+
+def _psr(problem):
+    fit_states, eval_states = problem.psr_states
+    return _at_most(fit_states, eval_states, problem.n_components, problem.random_state), None
+
+
+def _pca(problem):
+    pca = PCA(problem.n_components, random_state=problem.random_state).fit(problem.X_fit)
+    return pca.transform(problem.X_eval), None
+
+
+def _autoencoder(problem):
+    autoencoder = AutoEncoder(
+        n_components=problem.n_components, random_state=problem.random_state, **BASELINE_FIT
+    )
+    with _convergence_recorded():
+        states = autoencoder.fit(problem.X_fit).transform(problem.X_eval)
+    return states, autoencoder
+
+
+def _robotic_priors(problem):
+    fit = problem.fit
+    # continuous actions (the arm's commands) are grouped into k-means clusters for the
+    # priors' same-action pairs
+    clusters = _ACTION_CLUSTERS if fit.actions.ndim > 1 else None
+    priors = RoboticPriors(
+        n_components=problem.n_components, n_action_clusters=clusters,
+        random_state=problem.random_state, **BASELINE_FIT,
+    )  # fmt: skip
+    with _convergence_recorded():
+        priors.fit(problem.X_fit, actions=fit.actions, episode_starts=fit.episode_starts)
+    return priors.transform(problem.X_eval), priors
+
+
+# how each method of METHODS turns a _Problem into (states of the scored samples, the fitted
+# estimator whose fit_rows are recorded, or None)
+_REPRESENTATIONS = {
+    "ground_truth": _ground_truth,
+    "supervised": _supervised,
+    "psr": _psr,
+    "pca": _pca,
+    "autoencoder": _autoencoder,
+    "robotic_priors": _robotic_priors,
+}
+
+
+def check_methods(methods, with_psr=True):
+    """``methods`` as a tuple in :data:`METHODS` order; None: all (``psr`` only ``with_psr``).
+
+    Raises ValueError naming a method that is not in :data:`METHODS` or a repeated one.
+    """
+    if methods is None:
+        return tuple(m for m in METHODS if with_psr or m != "psr")
+    methods = (methods,) if isinstance(methods, str) else tuple(methods)
+    unknown = [m for m in methods if m not in METHODS]
+    if unknown or not methods or len(set(methods)) < len(methods):
+        raise ValueError(
+            f"methods={list(methods)!r} must be distinct members of {METHODS} (at least one)"
+        )
+    return tuple(m for m in METHODS if m in methods)
+
+
 def learned_representations(
     fit, evaluate, n_components, random_state, psr_states=None, max_fit_samples=None,
-    progress=None,
+    progress=None, methods=None,
 ):  # fmt: skip
-    """States of the ``evaluate`` samples from every method of :data:`METHODS`.
+    """States of the ``evaluate`` samples from the methods of :data:`METHODS`.
+
+    Each method depends only on the inputs and ``random_state`` (never on another method's
+    fit), so any subset of them, computed in separate jobs, gives the same states.
 
     Parameters
     ----------
@@ -193,57 +284,43 @@ def learned_representations(
         Dimension of every unsupervised representation.
     random_state : int
     psr_states : tuple of 2 ndarrays or None
-        PSR states of the ``fit`` and ``evaluate`` samples; None leaves ``psr`` out.
+        PSR states of the ``fit`` and ``evaluate`` samples; None leaves ``psr`` out of the
+        default ``methods``.
     max_fit_samples : int or None
         The baselines are fitted on at most the first this many ``fit`` samples (a prefix,
         so that the robotic priors keep their transitions); the PSR sees all of them.
     progress : callable or None
         Called with the method's name after each representation is computed.
+    methods : str, sequence of str or None
+        The methods to compute (:func:`check_methods`); ``psr`` needs ``psr_states``.
 
     Returns
     -------
     states : dict of str to ndarray of shape (n_eval_samples, n_dims)
+        In :data:`METHODS` order.
     fits : pandas.DataFrame
-        :func:`fit_rows` of the auto-encoder and the robotic priors (fitted with
-        :data:`BASELINE_FIT`).
+        :func:`fit_rows` of the auto-encoder and the robotic priors among ``methods``
+        (fitted with :data:`BASELINE_FIT`).
     """
+    methods = check_methods(methods, with_psr=psr_states is not None)
+    if "psr" in methods and psr_states is None:
+        raise ValueError("methods include 'psr' but psr_states is None")
     if psr_states is not None and max_fit_samples is not None:
         psr_states = (psr_states[0][:max_fit_samples], psr_states[1])
     fit = HistoryInputs(*(array[:max_fit_samples] for array in vars(fit).values()))
     scaler = StandardScaler().fit(fit.X)
-    X_fit, X_eval = scaler.transform(fit.X), scaler.transform(evaluate.X)
-    supervised = RandomForestRegressor(
-        n_estimators=100, max_features=0.3, random_state=random_state
-    )
-    truth = fit.ground_truth
-    supervised.fit(X_fit, truth.ravel() if truth.shape[1] == 1 else truth)
-    states = {
-        "ground_truth": evaluate.ground_truth,
-        "supervised": supervised.predict(X_eval).reshape(len(X_eval), -1),
-    }
-    report = progress or (lambda method: None)
-    report("supervised")
-    if psr_states is not None:
-        states["psr"] = _at_most(psr_states[0], psr_states[1], n_components, random_state)
-        report("psr")
-    states["pca"] = PCA(n_components, random_state=random_state).fit(X_fit).transform(X_eval)
-    report("pca")
-    autoencoder = AutoEncoder(n_components=n_components, random_state=random_state, **BASELINE_FIT)
-    with _convergence_recorded():
-        states["autoencoder"] = autoencoder.fit(X_fit).transform(X_eval)
-    report("autoencoder")
-    # continuous actions (the arm's commands) are grouped into k-means clusters for the
-    # priors' same-action pairs
-    clusters = _ACTION_CLUSTERS if fit.actions.ndim > 1 else None
-    priors = RoboticPriors(
-        n_components=n_components, n_action_clusters=clusters, random_state=random_state,
-        **BASELINE_FIT,
+    problem = _Problem(
+        fit, evaluate, scaler.transform(fit.X), scaler.transform(evaluate.X), n_components,
+        random_state, psr_states,
     )  # fmt: skip
-    with _convergence_recorded():
-        priors.fit(X_fit, actions=fit.actions, episode_starts=fit.episode_starts)
-    states["robotic_priors"] = priors.transform(X_eval)
-    report("robotic_priors")
-    return states, fit_rows({"autoencoder": autoencoder, "robotic_priors": priors})
+    report = progress or (lambda method: None)
+    states, fitted = {}, {}
+    for method in methods:
+        states[method], estimator = _REPRESENTATIONS[method](problem)
+        if estimator is not None:
+            fitted[method] = estimator
+        report(method)
+    return states, fit_rows(fitted)
 
 
 @contextlib.contextmanager
@@ -265,7 +342,7 @@ def fit_rows(fitted):
             (method, "fit_converged", float(estimator.converged_)),
             (method, "fit_iterations", float(estimator.n_iter_)),
         ]
-    return pd.DataFrame(rows, columns=["method", "metric", "value"])
+    return pd.DataFrame(rows, columns=["method", "metric", "value"]).astype({"value": float})
 
 
 def _at_most(fit_states, eval_states, n_components, random_state):
@@ -364,64 +441,128 @@ def plot_projections(panels, path):
     plt.close(fig)
 
 
-def psr_filter(data, fit, settings, model, seed):
-    """The data set's PSR fitted on ``fit``: its filter, history window and action count.
+def history_window(data, model, fit):
+    """``(window, n_actions)`` of the data set's histories: what its PSR's features see.
 
-    In-hand: the TPSR of paper 000 (``model`` = config inhand.model, features and rank from
-    ``settings``), histories of its window m, its discrete actions one-hot; the filter
-    restarts where the model cannot update (counted nowhere: the states are what is scored).
-    Arm: the HSE-PSR of paper 001 (``model`` = config wam.model, rank from ``settings``),
-    histories of one frame, continuous actions.
-
-    Returns ``(filter_states, window, n_actions)`` with ``filter_states(trajectory)`` the
-    states after every step.
+    In-hand: the TPSR's window m (``model`` = config inhand.model), its discrete actions
+    one-hot over the actions of the ``fit`` episodes (as the TPSR counts them). Arm: one
+    frame, continuous actions.
     """
     if data == "inhand":
-        params = {**model, "features": settings["features"], "rank": settings["n_components"]}
-        tpsr = TPSR(**params, random_state=seed).fit(fit)
-        return (lambda t: tpsr.filter(t, on_invalid="restart")), params["window"], tpsr.n_actions_
+        return model["window"], int(max(t.actions.max() for t in fit)) + 1
     if data == "wam":
-        hsepsr = HSEPSR(rank=settings["rank"], random_state=seed, **model).fit(fit)
-        return hsepsr.filter, 1, None
+        return 1, None
     raise ValueError(f"data={data!r} must be one of {DATA}")
 
 
+def fit_psr(data, fit, settings, model, seed):
+    """The data set's PSR fitted on ``fit`` and the ``on_invalid`` of its filter.
+
+    In-hand: the TPSR of paper 000 (``model`` = config inhand.model, features and rank from
+    ``settings``); its filter restarts where the model cannot update (counted nowhere: the
+    states are what is scored). Arm: the HSE-PSR of paper 001 (``model`` = config wam.model,
+    rank from ``settings``); its filter raises.
+    """
+    if data == "inhand":
+        params = {**model, "features": settings["features"], "rank": settings["n_components"]}
+        return TPSR(**params, random_state=seed).fit(fit), "restart"
+    if data == "wam":
+        return HSEPSR(rank=settings["rank"], random_state=seed, **model).fit(fit), "raise"
+    raise ValueError(f"data={data!r} must be one of {DATA}")
+
+
+def psr_states(psr, trajectories, window, on_invalid):
+    """PSR states of the steps :func:`history_inputs` keeps (those with a full history).
+
+    Every trajectory is filtered from the initial state in one batch: the model protocol's
+    ``filter_many``, where all sequences advance together and each step is one product over
+    the batch (TPSR eqs. 15-16; HSE-PSR eqs. 18-19, its eq. 20 per sequence). The states equal
+    per-trajectory ``filter`` up to round-off in those products, within 1e-9 of the largest
+    state entry (``tests/test_experiment_srl.py`` checks it against per-trajectory filtering;
+    the scores, written with 6 significant digits, do not move).
+
+    Returns
+    -------
+    ndarray of shape (n_samples, rank)
+    """
+    kept = [t for t in as_trajectory_list(trajectories) if len(t) >= window]
+    states = psr.filter_many(kept, on_invalid=on_invalid)
+    return np.concatenate([part[window - 1 :] for part in states])
+
+
 def run_point(data, episodes, settings, model, seed, eval_fraction, k, n_neighbors,
-              max_fit_samples, progress=None):  # fmt: skip
+              max_fit_samples, progress=None, methods=None):  # fmt: skip
     """One data set and seed: PSR states and every baseline, scored (paper 002).
 
-    The episodes are split by :func:`split_episodes`; the PSR (:func:`psr_filter`) and the
-    baselines are fitted on the first part and scored on the rest. Returns ``(scores,
-    states)``: tidy score rows (``experiment, method, data, seed, metric, value``) and the
-    states of the scored samples by method; the scores include :func:`fit_rows` (how the
-    auto-encoder's and the robotic priors' fits ended). ``progress(done, total)`` is called
-    after the PSR, each representation and each representation's scores (``log_progress``).
+    The episodes are split by :func:`split_episodes`; the PSR (:func:`fit_psr`) and the
+    baselines are fitted on the first part and scored on the rest. ``methods``
+    (:func:`check_methods`, default all of :data:`METHODS`) computes only some of them: each
+    method's rows and states do not depend on the others, so the workflow runs one job per
+    method and :func:`combine_methods` joins them into what one call with every method
+    returns. Only the episodes that hold the first ``max_fit_samples`` fit histories
+    (:func:`fit_prefix`) are turned into histories or filtered; the PSR is fitted on every
+    fit episode.
+
+    Returns ``(scores, states)``: tidy score rows (``experiment, method, data, seed,
+    metric, value``) and the states of the scored samples by method; the scores include
+    :func:`fit_rows` (how the auto-encoder's and the robotic priors' fits ended).
+    ``progress(done, total)`` is called after the PSR, each representation and each
+    representation's scores (``log_progress``).
     """
-    steps = iter(range(1, 2 * len(METHODS) + 2))  # the PSR, then fit and score each method
+    methods = check_methods(methods)
+    total = 2 * len(methods) + ("psr" in methods)
+    steps = iter(range(1, total + 1))
+    clock = [time.perf_counter()]
 
     def report(stage):
-        _LOG.info("srl %s: %s done", data, stage)
+        now = time.perf_counter()
+        _LOG.info("srl %s seed %s: %s done (%.1f s)", data, seed, stage, now - clock[0])
+        clock[0] = now
         if progress is not None:
-            progress(next(steps), 2 * len(METHODS) + 1)
+            progress(next(steps), total)
 
     fit, evaluate = split_episodes(episodes, eval_fraction)
     _LOG.info("%s: %d episodes to fit on, %d to score on", data, len(fit), len(evaluate))
-    filter_states, window, n_actions = psr_filter(data, fit, settings, model, seed)
-    psr = tuple(aligned_states(filter_states, part, window) for part in (fit, evaluate))
-    report("PSR fit and filter")
-    fit_inputs, eval_inputs = (history_inputs(p, window, n_actions) for p in (fit, evaluate))
+    window, n_actions = history_window(data, model, fit)
+    prefix = fit_prefix(fit, window, max_fit_samples)
+    psr = None
+    if "psr" in methods:
+        fitted, on_invalid = fit_psr(data, fit, settings, model, seed)
+        psr = tuple(psr_states(fitted, part, window, on_invalid) for part in (prefix, evaluate))
+        report(f"PSR fit on {len(fit)} episodes and filter of {len(prefix) + len(evaluate)}")
+    fit_inputs, eval_inputs = (history_inputs(p, window, n_actions) for p in (prefix, evaluate))
     states, fits = learned_representations(
         fit_inputs, eval_inputs, settings["n_components"], seed, psr_states=psr,
-        max_fit_samples=max_fit_samples, progress=report,
+        max_fit_samples=max_fit_samples, progress=report, methods=methods,
     )  # fmt: skip
-    report("ground truth")
     scores = score_rows(
         states, eval_inputs.ground_truth, k, n_neighbors, seed,
         progress=lambda method: report(f"scores of {method}"),
     )  # fmt: skip
-    scores = pd.concat([scores, fits], ignore_index=True)
+    scores = pd.concat([scores, fits], ignore_index=True) if len(fits) else scores
     _LOG.info("scores:\n%s", scores)
     scores.insert(0, "experiment", DECLARATION.name)
     scores.insert(2, "data", data)
     scores.insert(3, "seed", seed)
     return scores, states
+
+
+def combine_methods(parts):
+    """One point's ``(scores, states)`` from :func:`run_point` results of disjoint methods.
+
+    The score rows of every method in :data:`METHODS` order, then the :data:`FIT_METRICS`
+    rows, as one :func:`run_point` call with all those methods orders them; the states in
+    :data:`METHODS` order.
+    """
+    states = {}
+    for _, part_states in parts:
+        for method in part_states:
+            if method in states:
+                raise ValueError(f"method {method!r} is in more than one part")
+        states.update(part_states)
+    order = {method: index for index, method in enumerate(METHODS)}
+    scores = pd.concat([part for part, _ in parts], ignore_index=True)
+    is_fit = scores["metric"].isin(FIT_METRICS)
+    rank = scores["method"].map(order) + len(METHODS) * is_fit
+    scores = scores.iloc[np.argsort(rank.to_numpy(), kind="stable")].reset_index(drop=True)
+    return scores, {method: states[method] for method in sorted(states, key=order.get)}
