@@ -15,6 +15,7 @@ observations, flattened, so that the baselines see what the PSR's features see.
 """
 
 import contextlib
+import functools
 import logging
 import time
 import warnings
@@ -181,17 +182,30 @@ def fit_prefix(trajectories, window, max_samples):
     return trajectories[: int(np.searchsorted(counts, max_samples)) + 1]
 
 
-@dataclass(frozen=True)
+@dataclass
 class _Problem:
-    """What every representation is computed from: the histories, standardised by the fit part."""
+    """What every representation is computed from: the histories, standardised by the fit part.
+
+    The standardised inputs are computed on first use (the ground truth and the PSR need none).
+    """
 
     fit: HistoryInputs
     evaluate: HistoryInputs
-    X_fit: np.ndarray
-    X_eval: np.ndarray
     n_components: int
     random_state: int
     psr_states: tuple | None
+
+    @functools.cached_property
+    def _scaler(self):
+        return StandardScaler().fit(self.fit.X)
+
+    @functools.cached_property
+    def X_fit(self):
+        return self._scaler.transform(self.fit.X)
+
+    @functools.cached_property
+    def X_eval(self):
+        return self._scaler.transform(self.evaluate.X)
 
 
 def _ground_truth(problem):
@@ -308,11 +322,7 @@ def learned_representations(
     if psr_states is not None and max_fit_samples is not None:
         psr_states = (psr_states[0][:max_fit_samples], psr_states[1])
     fit = HistoryInputs(*(array[:max_fit_samples] for array in vars(fit).values()))
-    scaler = StandardScaler().fit(fit.X)
-    problem = _Problem(
-        fit, evaluate, scaler.transform(fit.X), scaler.transform(evaluate.X), n_components,
-        random_state, psr_states,
-    )  # fmt: skip
+    problem = _Problem(fit, evaluate, n_components, random_state, psr_states)
     report = progress or (lambda method: None)
     states, fitted = {}, {}
     for method in methods:
