@@ -96,7 +96,7 @@ resources:
   wam_simulate: {mem_mb: 2000, runtime: 30}
   wam_point: {mem_mb: 4000, runtime: 60}
   wam_images: {mem_mb: 4000, runtime: 60}
-  srl_point: {mem_mb: 4000, runtime: 60}
+  srl_represent: {mem_mb: 4000, runtime: 30}
 
 # Paper 001 at small scale: 4 x 500 training frames, 1 x 500 held out, 64 x 48 depth images.
 wam:

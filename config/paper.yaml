@@ -96,7 +96,7 @@ resources:
   wam_simulate: {mem_mb: 3000, runtime: 60}
   wam_point: {mem_mb: 12000, runtime: 240}
   wam_images: {mem_mb: 12000, runtime: 240}
-  srl_point: {mem_mb: 12000, runtime: 240}
+  srl_represent: {mem_mb: 12000, runtime: 60}
 
 # Paper 001, §V-VI: 30,000 training frames (30 chunks x 1000), 2,000 held out, rank 1000,
 # 1-step tests; 3 seeds x 100 start points = 300 trials (paper: 1000) for intervals.

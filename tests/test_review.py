@@ -96,7 +96,7 @@ def test_long_loops_log_progress(tiny_run):
     assert "trials: 100%|" in arcube
     inhand = next((logs / "inhand_point").rglob("*.log")).read_text()
     assert "closed-loop steps: " in inhand and "100%|" in inhand
-    for rule, label in (("srl_point", "srl "), ("wam_point", "start points: ")):
+    for rule, label in (("srl_represent", "srl "), ("wam_point", "start points: ")):
         texts = [path.read_text() for path in (logs / rule).rglob("*.log")]
         assert texts and all(label in t and "100%|" in t for t in texts), rule
 
@@ -264,9 +264,10 @@ def test_cluster_generic_executor_gives_the_local_tables(tiny_run, tmp_path):
         for line in properties
         if line.startswith("# properties =")
     }
-    assert {"arcube_trials", "inhand_point", "wam_point", "srl_point"} <= rules
+    assert {"arcube_trials", "inhand_point", "wam_point", "srl_represent"} <= rules
     # tables, figures, selection and the run index are localrules: run by Snakemake itself
-    assert not rules & {"inhand_tables", "select", "review_runs", "srl_figure", "wam_fig3a"}
+    local_rules = {"inhand_tables", "select", "review_runs", "srl_figure", "srl_point", "wam_fig3a"}
+    assert not rules & local_rules
     local, cluster = _tables(tiny_run), _tables(workdir)
     assert sorted(local) == sorted(cluster)
     for name in local:

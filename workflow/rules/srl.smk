@@ -1,9 +1,16 @@
 # Paper 002: KNN-MSE, NIEQA and GTC of every learned state representation of the workbench.
+# One srl_represent job per data set, seed and representation (each independent of the others),
+# joined per data set and seed by srl_point: the sweep point of the run index.
 from psrcore.experiments.srl import DECLARATION as SRL_DECLARATION
+from psrcore.experiments.srl import METHODS as SRL_METHODS
 
 SRL = config["srl"]
 SRL_SPACE = sweep_space(
     itertools.product(SRL_DECLARATION.methods, SRL["seeds"]), ["data", "seed"]
+)
+SRL_METHOD_SPACE = sweep_space(
+    itertools.product(SRL_DECLARATION.methods, SRL["seeds"], SRL_METHODS),
+    ["data", "seed", "method"],
 )
 SRL_CATEGORY = SRL_DECLARATION.category
 register_experiment(
@@ -21,6 +28,14 @@ wildcard_constraints:
     data="|".join(SRL_DECLARATION.methods),
 
 
+# the file `name` of every srl_represent job of one srl point (the input of srl_point)
+get_srl_method_files = lambda name: lambda wildcards: point_files(
+    "srl",
+    name,
+    select_space(SRL_METHOD_SPACE, data=wildcards.data, seed=int(wildcards.seed)),
+)
+
+
 # states of the first seed of every data set (one row each in the figure)
 SRL_FIGURE_STATES = point_files(
     "srl", "states.npz", select_space(SRL_SPACE, seed=SRL["seeds"][0])
@@ -29,6 +44,7 @@ SRL_FIGURE_STATES = point_files(
 
 # cheap jobs run on the submitting host, not as cluster jobs
 localrules:
+    srl_point,
     srl_tables,
     srl_figure,
 
@@ -39,12 +55,45 @@ rule srl:
         EXPERIMENTS["srl"]["targets"],
 
 
-rule srl_point:
-    """One srl data set and seed: PSR states and baselines, scored."""
+rule srl_represent:
+    """One srl data set, seed and representation: its states of the scored samples, scored."""
     input:
         train=lambda wildcards: {"inhand": INHAND_TRAIN, "wam": WAM_TRAIN}[
             wildcards.data
         ],
+    output:
+        scores=f"results/srl/{SRL_METHOD_SPACE.wildcard_pattern}/scores.csv",
+        states=f"results/srl/{SRL_METHOD_SPACE.wildcard_pattern}/states.npz",
+        sidecar=f"results/srl/{SRL_METHOD_SPACE.wildcard_pattern}/states.json",
+        params=f"results/srl/{SRL_METHOD_SPACE.wildcard_pattern}/params.json",
+    log:
+        f"results/logs/srl_represent/{SRL_METHOD_SPACE.wildcard_pattern}.log",
+    benchmark:
+        f"results/benchmarks/srl_represent/{SRL_METHOD_SPACE.wildcard_pattern}.tsv"
+    wildcard_constraints:
+        method="|".join(SRL_METHODS),
+    conda:
+        "../envs/psrcore.yaml"
+    threads: 1
+    resources:
+        **get_resources("srl_represent"),
+    params:
+        point=SRL_METHOD_SPACE.instance,
+        model=lambda wildcards: config[wildcards.data]["model"],
+        max_fit_samples=SRL["max_fit_samples"],
+        settings=lambda wildcards: SRL[wildcards.data],
+        eval_fraction=SRL["eval_fraction"],
+        k=SRL["k"],
+        n_neighbors=SRL["n_neighbors"],
+    script:
+        "../scripts/srl_represent.py"
+
+
+rule srl_point:
+    """One srl data set and seed: every representation's scores and states, joined."""
+    input:
+        scores=get_srl_method_files("scores.csv"),
+        states=get_srl_method_files("states.npz"),
     output:
         scores=report(
             f"results/srl/{SRL_SPACE.wildcard_pattern}/scores.csv",
@@ -63,16 +112,9 @@ rule srl_point:
     conda:
         "../envs/psrcore.yaml"
     threads: 1
-    resources:
-        **get_resources("srl_point"),
     params:
         point=SRL_SPACE.instance,
-        model=lambda wildcards: config[wildcards.data]["model"],
-        max_fit_samples=SRL["max_fit_samples"],
-        settings=lambda wildcards: SRL[wildcards.data],
-        eval_fraction=SRL["eval_fraction"],
-        k=SRL["k"],
-        n_neighbors=SRL["n_neighbors"],
+        methods=list(SRL_METHODS),
     script:
         "../scripts/srl_point.py"
 

@@ -1,27 +1,21 @@
-"""Rule srl_point: one data set's PSR states and the baselines of paper 002, scored."""
+"""Rule srl_point: one data set's scores and states of every method (srl_represent), joined."""
 
-import numpy as np
+import pandas as pd
 
-from psrcore.data import load_trajectories
-from psrcore.experiments.srl import run_point
-from psrcore.experiments.wam import load_chunk
-from psrcore.utils import limit_blas_threads, log_progress, log_to_file, save_npz, write_table
+from psrcore.experiments.srl import combine_methods
+from psrcore.utils import load_npz, log_to_file, save_npz, write_table
 from psrcore.utils.runs import save_run_params
 
 log = log_to_file(snakemake.log[0])
-data, seed = snakemake.wildcards.data, int(snakemake.wildcards.seed)
-params = snakemake.params
-LOADERS = {
-    "inhand": lambda path: load_trajectories(path),
-    "wam": lambda path: [load_chunk(path)[0]],
-}
-with limit_blas_threads(snakemake.threads):
-    episodes = [t for path in snakemake.input.train for t in LOADERS[data](path)]
-    scores, states = run_point(
-        data, episodes, params.settings, params.model, seed, params.eval_fraction,
-        params.k, params.n_neighbors, params.max_fit_samples, log_progress(f"srl {data} stages"),
-    )  # fmt: skip
+parts = []
+for scores_path, states_path in zip(snakemake.input.scores, snakemake.input.states, strict=True):
+    arrays, sidecar = load_npz(states_path)
+    methods = sidecar["metadata"]["methods"]
+    parts.append((pd.read_csv(scores_path), {m: arrays[f"states_{m}"] for m in methods}))
+scores, states = combine_methods(parts)
+log.info("%d score rows of %s", len(scores), ", ".join(states))
 write_table(scores, snakemake.output.scores)
-arrays = {f"states_{method}": np.asarray(s, dtype=float) for method, s in states.items()}
+arrays = {f"states_{method}": s for method, s in states.items()}
+seed = int(snakemake.wildcards.seed)
 save_npz(snakemake.output.states, arrays, metadata={"methods": list(states), "seed": seed})
 save_run_params(snakemake.output.params, snakemake.params, snakemake.threads)
