@@ -522,12 +522,14 @@ def run_point(data, episodes, settings, model, seed, eval_fraction, k, n_neighbo
     methods = check_methods(methods)
     total = 2 * len(methods) + ("psr" in methods)
     steps = iter(range(1, total + 1))
-    clock = [time.perf_counter()]
+    clock = [time.perf_counter(), time.process_time()]
 
     def report(stage):
-        now = time.perf_counter()
-        _LOG.info("srl %s seed %s: %s done (%.1f s)", data, seed, stage, now - clock[0])
-        clock[0] = now
+        # CPU seconds beside wall seconds: on a shared machine the wall time measures the load
+        now = [time.perf_counter(), time.process_time()]
+        wall, cpu = (a - b for a, b in zip(now, clock, strict=True))
+        _LOG.info("srl %s seed %s: %s done (%.1f s, %.1f s CPU)", data, seed, stage, wall, cpu)
+        clock[:] = now
         if progress is not None:
             progress(next(steps), total)
 
