@@ -53,7 +53,9 @@ def test_autoencoder_loss_alone_is_the_loss_of_the_gradient_pass():
     sizes = _layer_sizes(6, (5,), 2)
     n_params = sum(n_in * n_out + n_out for n_in, n_out in zip(sizes[:-1], sizes[1:], strict=True))
     params = 0.5 * rng.normal(size=n_params)
+    original = X.copy()
     assert _loss(params, X, sizes, 1, 0.1) == _loss_and_gradient(params, X, sizes, 1, 0.1)[0]
+    np.testing.assert_array_equal(X, original)  # the in-place steps never touch the inputs
 
 
 def test_linear_autoencoder_reaches_the_pca_reconstruction():

@@ -12,6 +12,10 @@ and global) and GTC (paper 002, §§"Evaluation metrics"). Methods:
 
 Inputs are histories: the last ``window`` steps' actions (one-hot when discrete) and
 observations, flattened, so that the baselines see what the PSR's features see.
+
+No method depends on another's fit: :func:`run_point` computes any subset (``methods=``; the
+workflow runs one job per method) and :func:`combine_methods` joins the parts into the
+point that one call with every method returns.
 """
 
 import contextlib

@@ -47,9 +47,12 @@ def _forward(X, weights, biases, code_layer, layers):
     """Activations of ``layers`` (a range of layer indices) starting from input ``X``."""
     activations = [X]
     for layer in layers:
-        Z = activations[-1] @ weights[layer] + biases[layer]
-        linear = _is_linear(layer, len(weights), code_layer)
-        activations.append(Z if linear else np.tanh(Z))
+        # in place on the product: no second (n_samples, n_out) array per layer
+        Z = activations[-1] @ weights[layer]
+        Z += biases[layer]
+        if not _is_linear(layer, len(weights), code_layer):
+            np.tanh(Z, out=Z)
+        activations.append(Z)
     return activations
 
 
@@ -61,8 +64,9 @@ def _reconstruction_loss(error, weights, alpha):
 def _loss(params, X, sizes, code_layer, alpha):
     """The loss of :func:`_loss_and_gradient` alone: a forward pass, no back-propagation."""
     weights, biases = _unpack(params, sizes)
-    X_hat = _forward(X, weights, biases, code_layer, range(len(weights)))[-1]
-    return _reconstruction_loss(X_hat - X, weights, alpha)
+    error = _forward(X, weights, biases, code_layer, range(len(weights)))[-1]
+    error -= X  # X_hat - X, in place
+    return _reconstruction_loss(error, weights, alpha)
 
 
 def _loss_and_gradient(params, X, sizes, code_layer, alpha):
@@ -75,9 +79,12 @@ def _loss_and_gradient(params, X, sizes, code_layer, alpha):
     weights, biases = _unpack(params, sizes)
     n_samples, n_layers = len(X), len(weights)
     activations = _forward(X, weights, biases, code_layer, range(n_layers))
-    error = activations[-1] - X
-    loss = _reconstruction_loss(error, weights, alpha)
-    delta = error / n_samples
+    # the output is not needed by back-propagation: X_hat - X and delta_L overwrite it (the
+    # same values as new arrays, without two more (n_samples, n_features) allocations)
+    delta = activations.pop()
+    delta -= X
+    loss = _reconstruction_loss(delta, weights, alpha)
+    delta /= n_samples
     gradients = []
     for layer in range(n_layers - 1, -1, -1):
         grad_W = activations[layer].T @ delta + alpha * weights[layer] / n_samples
