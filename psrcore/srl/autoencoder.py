@@ -47,10 +47,26 @@ def _forward(X, weights, biases, code_layer, layers):
     """Activations of ``layers`` (a range of layer indices) starting from input ``X``."""
     activations = [X]
     for layer in layers:
-        Z = activations[-1] @ weights[layer] + biases[layer]
-        linear = _is_linear(layer, len(weights), code_layer)
-        activations.append(Z if linear else np.tanh(Z))
+        # in place on the product: no second (n_samples, n_out) array per layer
+        Z = activations[-1] @ weights[layer]
+        Z += biases[layer]
+        if not _is_linear(layer, len(weights), code_layer):
+            np.tanh(Z, out=Z)
+        activations.append(Z)
     return activations
+
+
+def _reconstruction_loss(error, weights, alpha):
+    """``L = 1/(2N) (sum_n ||x_hat_n - x_n||^2 + alpha sum_l ||W_l||_F^2)`` of ``error``."""
+    return (np.sum(error**2) + alpha * sum(np.sum(W**2) for W in weights)) / (2 * len(error))
+
+
+def _loss(params, X, sizes, code_layer, alpha):
+    """The loss of :func:`_loss_and_gradient` alone: a forward pass, no back-propagation."""
+    weights, biases = _unpack(params, sizes)
+    error = _forward(X, weights, biases, code_layer, range(len(weights)))[-1]
+    error -= X  # X_hat - X, in place
+    return _reconstruction_loss(error, weights, alpha)
 
 
 def _loss_and_gradient(params, X, sizes, code_layer, alpha):
@@ -63,9 +79,12 @@ def _loss_and_gradient(params, X, sizes, code_layer, alpha):
     weights, biases = _unpack(params, sizes)
     n_samples, n_layers = len(X), len(weights)
     activations = _forward(X, weights, biases, code_layer, range(n_layers))
-    error = activations[-1] - X
-    loss = (np.sum(error**2) + alpha * sum(np.sum(W**2) for W in weights)) / (2 * n_samples)
-    delta = error / n_samples
+    # the output is not needed by back-propagation: X_hat - X and delta_L overwrite it (the
+    # same values as new arrays, without two more (n_samples, n_features) allocations)
+    delta = activations.pop()
+    delta -= X
+    loss = _reconstruction_loss(delta, weights, alpha)
+    delta /= n_samples
     gradients = []
     for layer in range(n_layers - 1, -1, -1):
         grad_W = activations[layer].T @ delta + alpha * weights[layer] / n_samples
@@ -197,7 +216,7 @@ class AutoEncoder(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimat
         train, held_out = standardised[:n_fit], standardised[n_fit:]
 
         def validation_loss(params):
-            return _loss_and_gradient(params, held_out, sizes, code_layer, alpha)[0]
+            return _loss(params, held_out, sizes, code_layer, alpha)
 
         params, self.n_iter_, self.stop_reason_, self.validation_loss_ = minimize_lbfgs(
             lambda params: _loss_and_gradient(params, train, sizes, code_layer, alpha),
@@ -213,7 +232,7 @@ class AutoEncoder(ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimat
         weights, biases = _unpack(params, sizes)
         self.coefs_ = [W.copy() for W in weights]
         self.intercepts_ = [b.copy() for b in biases]
-        self.loss_ = float(_loss_and_gradient(params, train, sizes, code_layer, alpha)[0])
+        self.loss_ = float(_loss(params, train, sizes, code_layer, alpha))
         return self
 
     @property
