@@ -8,6 +8,7 @@ malformed argument.
 """
 
 __all__ = [
+    "BenchmarkFileError",
     "InvalidStateError",
     "POMDPFileError",
     "SelectionError",
@@ -44,4 +45,13 @@ class POMDPFileError(ValueError):
     syntax error, an unknown name or an index out of range, a probability outside [0, 1], a
     missing ``states:``, ``actions:`` or ``observations:`` header, and a distribution (a row
     of T or O, or the start) that does not sum to one.
+    """
+
+
+class BenchmarkFileError(ValueError):
+    """A Snakemake ``benchmark:`` TSV that cannot be read as one (:mod:`psrcore.utils.timing`).
+
+    The message names the file and the column: an empty file, a header without a row, a
+    missing ``s``, ``max_rss`` or ``cpu_time`` column, or a wall time ``s`` that is not a
+    number >= 0. Also raised for a run with no benchmark file at all.
     """

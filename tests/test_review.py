@@ -35,8 +35,10 @@ def _comparable(table):
 
 
 def _tables(workdir):
+    """Every table but those of time: the benchmarks' run index and the run timing."""
     tables = sorted((workdir / "results" / "tables").glob("*.csv"))
-    return {p.name: _comparable(pd.read_csv(p)) for p in tables if p.name != "bench_runs.csv"}
+    timed = {"bench_runs.csv", "run_timing.csv", "run_timing_total.csv"}
+    return {p.name: _comparable(pd.read_csv(p)) for p in tables if p.name not in timed}
 
 
 def test_run_index_has_one_row_per_job_and_every_metric(tiny_run):
@@ -88,6 +90,26 @@ def test_run_index_has_one_row_per_job_and_every_metric(tiny_run):
     for experiment in JOBS:
         view = pd.read_csv(tables / f"{experiment}_runs.csv")
         assert len(view) == JOBS[experiment]
+
+
+def test_run_timing_covers_every_benchmarked_job(tiny_run):
+    results = tiny_run / "results"
+    files = sorted((results / "benchmarks").rglob("*.tsv"))
+    # the rule of each job: results/benchmarks/<rule>.tsv or results/benchmarks/<rule>/...
+    rules = pd.Series([f.relative_to(results / "benchmarks").parts[0] for f in files])
+    rules = rules.str.removesuffix(".tsv").value_counts()
+    table = pd.read_csv(results / "tables" / "run_timing.csv").set_index("rule")
+    assert table["jobs"].to_dict() == rules.to_dict()
+    assert {"arcube_trials", "inhand_simulate", "wam_point", "srl_point"} <= set(table.index)
+    assert (table["max_wall_s"] <= table["wall_s"]).all()
+    assert table["job_time_share"].sum() == pytest.approx(1.0)
+    [run] = pd.read_csv(results / "tables" / "run_timing_total.csv").to_dict(orient="records")
+    assert run["jobs"] == len(files) and run["cores"] == 2
+    assert run["job_s"] == pytest.approx(table["wall_s"].sum())
+    assert run["longest_job_s"] == table["max_wall_s"].max() <= run["wall_s"]
+    # at most 2 jobs at a time (1 s: a benchmark file is written just after its job ends)
+    assert run["job_s"] <= 2 * run["wall_s"] + 1.0
+    assert "| rule " in (results / "tables" / "run_timing.md").read_text()
 
 
 def test_long_loops_log_progress(tiny_run):

@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from psrcore.utils.io import load_json, save_json
+from psrcore.utils.timing import read_benchmark_file
 
 PACKAGES = (
     "psr-workbench",
@@ -189,13 +190,13 @@ def point_metrics(tables, metrics):
 
 
 def read_benchmark(path):
-    """Wall seconds, peak resident memory (MB) and CPU seconds of a Snakemake benchmark TSV."""
-    record = pd.read_csv(path, sep="\t").iloc[-1]
-    return {
-        "wall_s": float(record["s"]),
-        "max_rss_mb": pd.to_numeric(record["max_rss"], errors="coerce"),
-        "cpu_s": pd.to_numeric(record.get("cpu_time"), errors="coerce"),
-    }
+    """Wall seconds, peak resident memory (MB) and CPU seconds of a Snakemake benchmark TSV.
+
+    The last row (repeat) of :func:`psrcore.utils.timing.read_benchmark_file`, which raises
+    :class:`~psrcore.exceptions.BenchmarkFileError` for a file that is not a benchmark.
+    """
+    record = read_benchmark_file(path).iloc[-1]
+    return {name: float(record[name]) for name in ("wall_s", "max_rss_mb", "cpu_s")}
 
 
 def _json_path(data, dotted):

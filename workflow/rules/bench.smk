@@ -8,10 +8,20 @@ BENCH_TARGETS = [
 ]
 
 
+# not in `rule all` (each of its two runs builds `rule all`): `snakemake bench` or its file
+CORES_BENCH_TARGET = "results/bench/cores.json"
+
+
+# it runs the workflow itself, on this host
+localrules:
+    bench_cores,
+
+
 rule bench:
     """Every performance benchmark (benchmarks/), JSON in results/bench/."""
     input:
         BENCH_TARGETS,
+        CORES_BENCH_TARGET,
 
 
 rule bench_arcube:
@@ -135,6 +145,34 @@ rule bench_wam:
         options={
             "--n-frames": WAM["bench"]["wam_frames"],
             "--seed": WAM_DATA["seed"],
+        },
+    script:
+        "../scripts/bench.py"
+
+
+rule bench_cores:
+    """Benchmark: wall time of this run's config with --cores 1 and --cores 2, the speed-up."""
+    output:
+        CORES_BENCH_TARGET,
+    log:
+        "results/logs/bench_cores.log",
+    benchmark:
+        "results/benchmarks/bench_cores.tsv"
+    conda:
+        "../envs/psrcore.yaml"
+    # all the cores: the two runs in temporary copies take them, one run after the other
+    threads: workflow.cores
+    resources:
+        **get_resources("bench_cores"),
+    params:
+        benchmark=f"{workflow.basedir}/benchmarks/bench_cores.py",
+        options={
+            "--cores": [1, workflow.cores],
+            # the runs get this run's config: its --configfile files and --config values
+            "--configfile": [
+                str(path) for path in workflow.config_settings.configfiles
+            ],
+            "--config": workflow.config_settings.config_args,
         },
     script:
         "../scripts/bench.py"

@@ -1,5 +1,5 @@
 # Sweep review: build provenance, the run index of every sweep, its per-experiment views
-# (report tables). The experiments come from EXPERIMENTS and BENCHMARKS (review_common.smk).
+# (report tables), and the run's timing table. The experiments come from EXPERIMENTS and BENCHMARKS (review_common.smk).
 
 
 # cheap jobs run on the submitting host, not as cluster jobs
@@ -7,6 +7,7 @@ localrules:
     review_build,
     review_runs,
     review_sweep_table,
+    review_timing,
 
 
 rule review:
@@ -89,3 +90,38 @@ rule review_sweep_table:
     threads: 1
     script:
         "../scripts/review_sweep_table.py"
+
+
+rule review_timing:
+    """The run's timing: per rule jobs, wall and CPU seconds, peak memory; the run's wall time."""
+    input:
+        # not read: every other target, so that every job has written its benchmark file
+        targets=get_timed_targets,
+    output:
+        table=report(
+            "results/tables/run_timing.csv",
+            caption="../report/run_timing.rst",
+            category=BENCH_CATEGORY,
+            subcategory="Run timing",
+            labels={"table": "per rule"},
+        ),
+        table_md="results/tables/run_timing.md",
+        total=report(
+            "results/tables/run_timing_total.csv",
+            caption="../report/run_timing.rst",
+            category=BENCH_CATEGORY,
+            subcategory="Run timing",
+            labels={"table": "run"},
+        ),
+        total_md="results/tables/run_timing_total.md",
+    log:
+        "results/logs/review_timing.log",
+    conda:
+        "../envs/psrcore.yaml"
+    threads: 1
+    params:
+        benchmarks=BENCHMARK_FOLDER,
+        rules=benchmarked_rules(workflow.rules),
+        cores=workflow.cores,
+    script:
+        "../scripts/review_timing.py"

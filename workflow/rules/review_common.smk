@@ -117,9 +117,50 @@ def get_run_files(wildcards):
     return [path for path in files if path is not None]
 
 
+# The run's timing table (review_timing) reads every job's benchmark file under
+# BENCHMARK_FOLDER, by convention <rule>.tsv or <rule>/<wildcards...>.tsv (checked here)
+BENCHMARK_FOLDER = "results/benchmarks"
+TIMING_TARGETS = [
+    "results/tables/run_timing.csv",
+    "results/tables/run_timing.md",
+    "results/tables/run_timing_total.csv",
+    "results/tables/run_timing_total.md",
+]
+
+
+def benchmarked_rules(rules):
+    """Names of the ``rules`` with ``benchmark:``, each file under its rule's name."""
+    names = []
+    for declared in rules:
+        if declared.benchmark is None:
+            continue
+        path = str(declared.benchmark)
+        if not path.startswith(
+            (
+                f"{BENCHMARK_FOLDER}/{declared.name}.tsv",
+                f"{BENCHMARK_FOLDER}/{declared.name}/",
+            )
+        ):
+            raise ValueError(
+                f"the benchmark {path!r} of {declared.name} must be {BENCHMARK_FOLDER}/"
+                f"{declared.name}.tsv or {BENCHMARK_FOLDER}/{declared.name}/... (the run timing"
+                " table finds a job's rule by its benchmark path)"
+            )
+        names.append(declared.name)
+    return sorted(names)
+
+
+def get_timed_targets(wildcards):
+    """Every target of `rule all` but the timing table, so that it is the last job."""
+    targets = [t for entry in EXPERIMENTS.values() for t in entry["targets"]]
+    targets += [*BENCH_TARGETS, *review_targets()]
+    return [target for target in targets if target not in TIMING_TARGETS]
+
+
 def review_targets():
     return [
         "results/tables/runs.parquet",
         "results/tables/runs.csv",
         *expand("results/tables/{experiment}_runs.csv", experiment=REVIEW_EXPERIMENTS),
+        *TIMING_TARGETS,
     ]
