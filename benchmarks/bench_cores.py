@@ -7,7 +7,8 @@ rules' conda file) twice into a temporary folder and, one after the other, runs
 ``--cores 2`` (``--cores A B``). The speed-up is the wall time of the first over that of the
 second, timed around each ``snakemake`` process. Beside it: the load average before and after
 each run (other work on the machine slows the runs unevenly) and each copy's own timing from
-its jobs' benchmark files (:mod:`psrcore.utils.timing`: per rule, and the run's CPU use).
+its jobs' benchmark files (:mod:`psrcore.utils.timing`: per rule, and the run's CPU use, up to
+its newest file).
 Target: speed-up >= 1.7 on a quiet machine. The copies are removed afterwards.
 
 ``--configfile`` (for a smaller config than the default, e.g. the tests' tiny one) and
@@ -70,13 +71,15 @@ def timed_run(root, cores, arguments):
     before = os.getloadavg()
     wall = run_workflow(workdir, cores, arguments, root / f"cores{cores}.log")
     after = os.getloadavg()
-    jobs = benchmark_jobs(workdir / "results" / "benchmarks")
+    results = workdir / "results"
+    jobs = benchmark_jobs(results / "benchmarks")
+    last_file = max(path.stat().st_mtime for path in results.rglob("*") if path.is_file())
     print(f"--cores {cores}: {wall:.1f} s (load average {before[0]:.2f} -> {after[0]:.2f})")
     return {
         "wall_s": wall,
         "load_average_before": list(before),
         "load_average_after": list(after),
-        "timing": run_timing(jobs, cores),
+        "timing": run_timing(jobs, cores, last_output=last_file),
         "rules": rule_timing(jobs).to_dict(orient="records"),
     }
 

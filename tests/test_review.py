@@ -109,6 +109,7 @@ def test_run_timing_covers_every_benchmarked_job(tiny_run):
     assert run["longest_job_s"] == table["max_wall_s"].max() <= run["wall_s"]
     # at most 2 jobs at a time (1 s: a benchmark file is written just after its job ends)
     assert run["job_s"] <= 2 * run["wall_s"] + 1.0
+    assert 0 <= run["unbenchmarked_s"] < run["wall_s"]
     assert "| rule " in (results / "tables" / "run_timing.md").read_text()
 
 

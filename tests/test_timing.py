@@ -3,6 +3,7 @@
 import os
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from psrcore.exceptions import BenchmarkFileError
@@ -69,6 +70,8 @@ def test_run_wall_time_from_earliest_start_to_latest_end(benchmarks):
     run = run_timing(jobs, cores=2)
     # starts: 1090, 1010, 1010, 1069.5, 1075; ends up to 1100
     assert run["wall_s"] == 90.0 and run["jobs"] == 5
+    # union of the intervals: [1010, 1060.5], [1069.5, 1070], [1075, 1080], [1090, 1100]
+    assert run["unbenchmarked_s"] == pytest.approx(90.0 - 66.0)
     assert run["job_s"] == 96.0 and run["cpu_s"] == 51.0  # 18 + 29 + 4
     assert run["longest_job"] == "wam_point/rank~20/seed~1.tsv" and run["longest_job_s"] == 50.5
     assert run["max_rss_mb"] == 700.25
@@ -78,8 +81,27 @@ def test_run_wall_time_from_earliest_start_to_latest_end(benchmarks):
         "1970-01-01T00:18:20+00:00",
     )
     # tables written after the last benchmarked job end the run
-    assert run_timing(jobs, cores=2, last_output=1120.0)["wall_s"] == 110.0
+    later = run_timing(jobs, cores=2, last_output=1120.0)
+    assert (later["wall_s"], later["unbenchmarked_s"]) == (110.0, pytest.approx(44.0))
     assert run_timing(jobs, cores=2, last_output=1000.0)["wall_s"] == 90.0
+
+
+def test_time_without_a_benchmarked_job_counts_overlaps_once():
+    # nested [10, 20] in [0, 100]; [30, 150] overlaps it; [200, 210] after a gap of 50 s
+    intervals = [(30.0, 150.0), (10.0, 20.0), (200.0, 210.0), (0.0, 100.0)]
+    jobs = pd.DataFrame(
+        {
+            "rule": "r",
+            "path": [f"r/{i}.tsv" for i in range(4)],
+            "wall_s": [end - start for start, end in intervals],
+            "cpu_s": 1.0,
+            "max_rss_mb": 1.0,
+            "start": [start for start, _ in intervals],
+            "end": [end for _, end in intervals],
+        }
+    )
+    run = run_timing(jobs, cores=4)
+    assert run["wall_s"] == 210.0 and run["unbenchmarked_s"] == 50.0
 
 
 @pytest.mark.parametrize(

@@ -14,6 +14,7 @@ the file when the job ends) and its start that end less its wall seconds.
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from psrcore.exceptions import BenchmarkFileError
@@ -165,6 +166,8 @@ def run_timing(jobs, cores, last_output=None):
     -------
     dict
         ``jobs``; ``wall_s`` = latest end (or ``last_output``) - earliest start;
+        ``unbenchmarked_s``, the part of ``wall_s`` in which no benchmarked job ran (jobs
+        without a benchmark, Snakemake's own work between jobs, gaps between two runs);
         ``job_s`` (sum of the jobs' wall seconds) and ``cpu_s`` (sum of their CPU seconds, a
         job without a CPU sample counting 0); ``longest_job_s`` and its ``longest_job``
         (path); ``max_rss_mb`` (None if no job was sampled); ``cores``;
@@ -191,6 +194,7 @@ def run_timing(jobs, cores, last_output=None):
     return {
         "jobs": len(jobs),
         "wall_s": wall,
+        "unbenchmarked_s": wall - _covered_seconds(jobs),
         "job_s": float(jobs["wall_s"].sum()),
         "cpu_s": cpu,
         "longest_job": longest["path"],
@@ -201,6 +205,14 @@ def run_timing(jobs, cores, last_output=None):
         "started": _utc(start),
         "ended": _utc(end),
     }
+
+
+def _covered_seconds(jobs):
+    """Length of the union of the jobs' [start, end] intervals."""
+    order = jobs.sort_values(["start", "end"])
+    # each job adds what it runs past every earlier-starting job's end
+    earlier_end = order["end"].cummax().shift(fill_value=float("-inf"))
+    return float((order["end"] - np.maximum(order["start"], earlier_end)).clip(lower=0).sum())
 
 
 def _utc(seconds):
