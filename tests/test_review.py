@@ -16,10 +16,10 @@ from tiny_workflow import REPO, TIMING, TINY, make_workdir, run_snakemake
 
 pytestmark = [pytest.mark.workflow, pytest.mark.drake]
 NOTEBOOKS = sorted((REPO / "workflow" / "notebooks").glob("*.ipynb"))
-# test jobs of the tiny sweep: 2 sizes x 2 planners x 1 seed; 2 features x 3 variants (selected
-# and 2 paper rules); 2 srl data sets; HSE-PSR x 2 variants + 2 baselines; 5 benchmarks;
+# test jobs of the tiny sweep: 2 sizes x 2 planners x 1 seed; 2 features x 2 variants (selected
+# and 1 paper rule); 2 srl data sets; HSE-PSR x 2 variants + 2 baselines; 5 benchmarks;
 # the matrix: one job per world and model, 8 on tiger, 7 (no exact filter) on inhand and wam
-JOBS = {"arcube": 4, "compare": 22, "inhand": 6, "srl": 2, "wam": 4, "bench": 5}
+JOBS = {"arcube": 4, "compare": 22, "inhand": 4, "srl": 2, "wam": 4, "bench": 5}
 
 
 def _comparable(table):
@@ -119,9 +119,12 @@ def test_long_loops_log_progress(tiny_run):
     assert "trials: 100%|" in arcube
     inhand = next((logs / "inhand_point").rglob("*.log")).read_text()
     assert "closed-loop steps: " in inhand and "100%|" in inhand
-    for rule, label in (("srl_represent", "srl "), ("wam_point", "start points: ")):
+    for rule, label in (("srl_represent", "srl "),):
         texts = [path.read_text() for path in (logs / rule).rglob("*.log")]
         assert texts and all(label in t and "100%|" in t for t in texts), rule
+    # the arm's start points are filtered as one batch: each phase logs its time
+    texts = [path.read_text() for path in (logs / "wam_point").rglob("*.log")]
+    assert texts and all("filtered " in t and " start points in " in t for t in texts)
 
 
 def test_every_experiment_has_a_review_notebook(tiny_run):
