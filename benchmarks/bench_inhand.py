@@ -76,11 +76,15 @@ class _TimedWorld:
         return result
 
 
-def bench_closed_loop(params, trace, point, model, space, chosen, max_steps, policy):
-    """Seconds per push of one closed-loop run of the four goals with ``policy``."""
+def fit_point(trace, point, model, space, chosen):
+    """The TPSR and populated B-space of ``point`` (as rule inhand_point fits them)."""
     model_params, space_params = point_settings(point, model, space, chosen)
     train = training_prefix(trace, point["n_windows"], model_params["window"])
-    fitted, embedded = fit_model_and_space(train, model_params, space_params)
+    return fit_model_and_space(train, model_params, space_params)
+
+
+def bench_closed_loop(params, fitted, embedded, max_steps, policy):
+    """Seconds per push of one closed-loop run of the four goals with ``policy``."""
     world = _TimedWorld(InHandWorld(params))
     start = time.perf_counter()
     executions = execute_goals(
@@ -121,17 +125,9 @@ def main():
             trace = [t for path in args.train for t in load_trajectories(path)]
             point = {**args.point, "variant": "selected"}
             chosen = read_chosen(args.selection, DECLARATION, point, args.tune)
+            fitted, embedded = fit_point(trace, point, args.model, args.space, chosen)
             result["closed_loop"] = {
-                policy: bench_closed_loop(
-                    params,
-                    trace,
-                    point,
-                    args.model,
-                    args.space,
-                    chosen,
-                    args.goals_max_steps,
-                    policy,
-                )  # fmt: skip
+                policy: bench_closed_loop(params, fitted, embedded, args.goals_max_steps, policy)
                 for policy in args.policies
             }
     save_json(args.output, result)

@@ -22,7 +22,7 @@ from psrcore.experiments.declaration import (
     paper_or,
 )
 from psrcore.planning.embedded import BeliefSpace
-from psrcore.planning.informative import InformativePolicy
+from psrcore.planning.informative import InformativePolicy, end_hypotheses
 from psrcore.tpsr import TPSR
 from psrcore.utils.stats import group_intervals
 from psrcore.utils.tables import prepend_columns
@@ -181,8 +181,7 @@ def closed_loop_policy(name, model, space):
 
 def is_end_confused(true_label, embedded_label):
     """Whether a read-out points the marker's other end: more than 90 deg off, modulo 360."""
-    difference = (np.asarray(embedded_label) - np.asarray(true_label) + 180.0) % 360.0 - 180.0
-    return np.abs(difference) > 90.0
+    return end_hypotheses(embedded_label, np.asarray(true_label)).astype(bool)
 
 
 def execute_goals(

@@ -37,21 +37,17 @@ def _robust_limits(xy, quantile=0.01, margin=0.05):
     return tuple(zip(low - pad, high + pad, strict=True))
 
 
-def _scatter_within(ax, xy, limits, **scatter):
-    """Scatter ``xy`` inside ``limits``; points outside are drawn clipped to the frame as
-    black crosses, and their count is returned."""
-    (x_low, x_high), (y_low, y_high) = limits
-    inside = (xy[:, 0] >= x_low) & (xy[:, 0] <= x_high) & (xy[:, 1] >= y_low) & (xy[:, 1] <= y_high)
-    colours = scatter.pop("c", None)
-    if colours is not None and not isinstance(colours, str):
-        scatter["c"] = np.asarray(colours)[inside]
-    elif colours is not None:
-        scatter["c"] = colours
-    points = ax.scatter(xy[inside, 0], xy[inside, 1], **scatter)
-    clipped = np.clip(xy[~inside], [x_low, y_low], [x_high, y_high])
+def _scatter_within(ax, xy, limits, c, **scatter):
+    """Scatter ``xy`` inside ``limits`` coloured by ``c`` (one colour, or one value per point);
+    points outside are drawn clipped to the frame as black crosses, and their count is returned."""
+    low, high = np.array(limits).T  # (x_low, y_low), (x_high, y_high)
+    inside = np.all((xy >= low) & (xy <= high), axis=1)
+    colours = c if isinstance(c, str) else np.asarray(c)[inside]
+    points = ax.scatter(xy[inside, 0], xy[inside, 1], c=colours, **scatter)
+    clipped = np.clip(xy[~inside], low, high)
     ax.scatter(clipped[:, 0], clipped[:, 1], marker="x", c="k", s=12, linewidths=0.8)
-    ax.set_xlim(x_low, x_high)
-    ax.set_ylim(y_low, y_high)
+    ax.set_xlim(low[0], high[0])
+    ax.set_ylim(low[1], high[1])
     return points, int((~inside).sum())
 
 

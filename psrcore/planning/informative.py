@@ -32,6 +32,7 @@ def end_hypotheses(labels, reference):
 
     Two labels are on the same end of the marker's axis when they differ by at most 90 deg,
     modulo 360 (so +85 and -85 are on opposite ends, +30 and -30 on the same one).
+    ``reference`` is a scalar or an array of the labels' shape (pairwise).
     """
     difference = (np.asarray(labels, dtype=float) - reference + 180.0) % 360.0 - 180.0
     return (np.abs(difference) > 90.0).astype(int)
