@@ -102,7 +102,9 @@ def test_run_timing_covers_every_benchmarked_job(tiny_run):
     assert table["jobs"].to_dict() == rules.to_dict()
     assert {"arcube_trials", "inhand_simulate", "wam_point", "srl_point"} <= set(table.index)
     assert (table["max_wall_s"] <= table["wall_s"]).all()
-    assert table["job_time_share"].sum() == pytest.approx(1.0)
+    # each share is written to 6 significant digits, so compare share by share, not their sum
+    shares = table["wall_s"] / table["wall_s"].sum()
+    assert table["job_time_share"].to_numpy() == pytest.approx(shares.to_numpy(), rel=1e-5)
     [run] = pd.read_csv(results / "tables" / "run_timing_total.csv").to_dict(orient="records")
     assert run["jobs"] == len(files) and run["cores"] == 2
     assert run["job_s"] == pytest.approx(table["wall_s"].sum())
