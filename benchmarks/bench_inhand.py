@@ -4,7 +4,8 @@ Builds one world with the default parameters, then times ``n_actions`` random pu
 (each: kinematic placement, push until contact plus overshoot, return, settle, taxel
 read-out) on one core. Target: <= 1 s per action.
 
-With ``--train`` (the pipeline's exploration chunks) and ``--selection``, it also times the
+With ``--train`` (the pipeline's exploration chunks), ``--selection`` and
+``--plan-selection`` (both stages' choices), it also times the
 closed loop of §V-C for each policy (``psrcore.experiments.inhand.POLICIES``) on the figure
 point's TPSR: per push the simulation, the filter update and the policy (for ``informative``
 the mutual information of every push), plus value iteration once per goal. The random pushes
@@ -22,15 +23,14 @@ import numpy as np
 from envs_drake.inhand import InHandParams, InHandWorld
 from psrcore.data import load_trajectories
 from psrcore.experiments.inhand import (
-    DECLARATION,
     PAPER_GOALS,
     closed_loop_policy,
     execute_goals,
     fit_model_and_space,
     point_settings,
+    read_point_chosen,
     training_prefix,
 )
-from psrcore.selection import read_chosen
 from psrcore.utils import limit_blas_threads, save_json
 
 TARGET_SECONDS_PER_ACTION = 1.0
@@ -111,10 +111,12 @@ def main():
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--train", nargs="*", default=[], help="exploration chunks (.npz)")
     parser.add_argument("--selection", help="inhand_selection.csv of the chosen values")
+    parser.add_argument("--plan-selection", help="inhand_plan_selection.csv of the plan settings")
     parser.add_argument("--point", type=json.loads, help="JSON: features, rank, n_windows, seed")
     parser.add_argument("--model", type=json.loads, default={}, help="JSON: inhand.model")
     parser.add_argument("--space", type=json.loads, default={}, help="JSON: inhand.space")
     parser.add_argument("--tune", type=json.loads, default={}, help="JSON: inhand.tune")
+    parser.add_argument("--plan-tune", type=json.loads, default={}, help="JSON: inhand.plan_tune")
     parser.add_argument("--policies", nargs="*", default=[])
     parser.add_argument("--goals-max-steps", type=int, default=5)
     args = parser.parse_args()
@@ -124,7 +126,9 @@ def main():
         if args.train:
             trace = [t for path in args.train for t in load_trajectories(path)]
             point = {**args.point, "variant": "selected"}
-            chosen = read_chosen(args.selection, DECLARATION, point, args.tune)
+            chosen = read_point_chosen(
+                args.selection, args.plan_selection, point, args.tune, args.plan_tune
+            )
             fitted, embedded = fit_point(trace, point, args.model, args.space, chosen)
             result["closed_loop"] = {
                 policy: bench_closed_loop(params, fitted, embedded, args.goals_max_steps, policy)

@@ -36,6 +36,7 @@ inhand:
     episodes_per_chunk: 4
     actions_per_episode: 28
     validation_sequences: 2
+    validation_loops: 1     # closed loops per plan candidate; world i: validation_seed + 10000 + i
     test_sequences: 2
     test_actions: 20
   features: [rbf, string]
@@ -57,8 +58,11 @@ inhand:
   # the closed loop's action rules (the paper's is "paper"); each runs on the selected variant,
   # the paper-rule variants run the first
   policies: [averaged, paper, informative]
+  # chosen by closed loops (the informative policy) in the validation worlds, after tune,
+  # per (features, rank, n_windows) over the seeds; the paper leaves N(b)'s size open
+  plan_tune:
+    n_neighbors: [10, 30]
   space:
-    n_neighbors: 10
     uncertainty_threshold: 20.0
     transition_label_gap: 20.0
     policy_neighbors: 10

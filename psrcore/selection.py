@@ -140,11 +140,12 @@ def selection_table(
     return select(scores, keys, tuned, metric, lower_is_better, where, allow_unscored)
 
 
-def read_chosen(path, declaration, point, tune):
+def read_chosen(path, declaration, point, tune, key="tune"):
     """The chosen values of a test ``point`` from the selection CSV at ``path`` (rule select).
 
-    ``declaration`` is the experiment's; ``tune`` its config candidates (name -> list).
+    ``declaration`` is the experiment's; ``tune`` its config candidates (name -> list) under
+    config key ``key`` (``"plan_tune"``: the closed-loop stage's table).
     """
-    tuned = declaration.tuned_names(point[declaration.method_axis], tune)
+    tuned = declaration.tuned_names(point[declaration.method_axis], tune, key)
     selection = pd.read_csv(path, dtype={name: str for name in tuned})
     return chosen_values(selection, declaration.table_point(point), tuned)

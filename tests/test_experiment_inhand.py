@@ -17,6 +17,8 @@ from psrcore.experiments.inhand import (
     fit_model_and_space,
     goal_summary,
     is_end_confused,
+    plan_selection,
+    run_plan_validation,
     summarise_goals,
     training_prefix,
 )
@@ -232,3 +234,74 @@ def test_robust_limits_keep_far_states_from_squeezing_the_rest():
     (x_low, x_high), (y_low, y_high) = _robust_limits(xy)
     assert -0.1 < x_low < 0.05 and 0.95 < x_high < 1.1
     assert -0.1 < y_low < 0.05 and 0.95 < y_high < 1.1
+
+
+class LabelledPOMDPWorld(POMDPWorld):
+    """The POMDP world whose hidden state is read out as the marker angle (the start label)."""
+
+    def marker_angle_deg(self):
+        return float(self.state)
+
+
+def test_plan_validation_scores_the_goals_not_held_in_each_world(fitted):
+    pomdp, *_ = fitted
+    [train] = training_prefix(pomdp.sample(20000, np.random.default_rng(1)), 16000, 2)
+    goals = (Goal("state 2", low=1.5), Goal("state 0", high=0.5), Goal("state 1", 0.5, 1.5))
+    point = {"features": "string", "rank": 3, "n_windows": 16000, "seed": 0, "n_neighbors": 4}
+    model = {k: v for k, v in MODEL.items() if k not in ("features", "rank")}
+    space = {k: v for k, v in SPACE.items() if k != "n_neighbors"}
+    scores = run_plan_validation(
+        [train], lambda i: LabelledPOMDPWorld(pomdp, 10 + i), 3, point, model, space, {}, 10, goals
+    )
+    assert set(scores["n_neighbors"]) == {4} and set(scores["method"]) == {"string"}
+    rates = scores[scores["metric"] == "new_goal_success_rate"].set_index("world")["value"]
+    assert list(rates.index) == [0, 1, 2]
+    # by hand from each world's closed loop: goals not already held, and reached
+    model_fit, space_fit = fit_model_and_space([train], {**MODEL, "random_state": 0},
+                                               {**space, "n_neighbors": 4})  # fmt: skip
+    for world, rate in rates.items():
+        env = LabelledPOMDPWorld(pomdp, 10 + world)
+        start = env.marker_angle_deg()
+        run = execute_goals(model_fit, space_fit, env, goals, 10, None, start,
+                            closed_loop_policy("informative", model_fit, space_fit))  # fmt: skip
+        before, needed, reached = start, 0, 0
+        for index, goal in enumerate(goals):
+            labels = run.loc[run["goal_index"] == index, "label"]
+            if not goal(before):
+                needed += 1
+                reached += bool(goal(labels.iloc[-1]))
+            before = labels.iloc[-1]
+        assert rate == (reached / needed if needed else pytest.approx(np.nan, nan_ok=True))
+
+
+def test_plan_selection_pools_seeds_and_worlds_and_breaks_ties_to_the_first():
+    import pandas as pd
+
+    def table(features, seed, n_neighbors, rates):
+        return pd.DataFrame(
+            {
+                "method": features, "rank": 5, "n_windows": 100, "seed": seed,
+                "n_neighbors": n_neighbors, "world": range(len(rates)),
+                "metric": "new_goal_success_rate", "value": rates,
+            }
+        )  # fmt: skip
+
+    tables = [
+        table("rbf", 0, "10", [1.0, 0.5]),
+        table("rbf", 0, "30", [1.0, np.nan]),  # a world whose goals all held is skipped
+        table("rbf", 1, "10", [0.5, 0.5]),
+        table("rbf", 1, "30", [0.25, 1.0]),
+        table("string", 0, "10", [0.5]),
+        table("string", 0, "30", [0.5]),
+    ]
+    selection = plan_selection(tables, ["n_neighbors"]).set_index(["method", "n_neighbors"])
+    assert selection["score"].to_dict() == {
+        ("rbf", "10"): pytest.approx(2.5 / 4),
+        ("rbf", "30"): pytest.approx(2.25 / 3),
+        ("string", "10"): 0.5,
+        ("string", "30"): 0.5,
+    }
+    assert selection["chosen"].to_dict() == {
+        ("rbf", "10"): False, ("rbf", "30"): True, ("string", "10"): True, ("string", "30"): False
+    }  # fmt: skip
+    assert plan_selection([], ["n_neighbors"]).empty

@@ -152,6 +152,16 @@ def test_inhand_variants_revert_one_departure_each():
         ),
         ({"paper_rules": ["decay"]}, r"paper_rules: 'decay' must be one of \['observation_"),
         ({"selection_metric": "accuracy"}, r"selection_metric='accuracy' must be one of"),
+        ({"plan_tune": {"n_neigbors": [10]}}, r"inhand.plan_tune.n_neigbors is not tunable"),
+        ({"plan_tune": {"n_neighbors": [10, 2.5]}}, r"candidate 2.5 must be an integer >= 1"),
+        (
+            {"plan_tune": {"observation_bandwidth": [1.0]}},
+            r"plan_tune.observation_bandwidth is not",
+        ),
+        (
+            {"plan_tune": {"n_neighbors": [10]}, "space": {"n_neighbors": 10}},
+            r"inhand.space.n_neighbors is tuned \(inhand.plan_tune.n_neighbors\)",
+        ),
     ],
 )
 def test_bad_tune_config_names_the_key_and_the_allowed_values(section, match):

@@ -111,13 +111,35 @@ def test_selection_runs_chosen_values_beside_the_paper_rule(
     assert set(rows.loc[rows["variant"] == f"paper_{tuned}", tuned]) == {"paper"}
 
 
+def test_plan_settings_are_chosen_by_validation_closed_loops(tiny_run):
+    tables = tiny_run / "results" / "tables"
+    selection = pd.read_csv(tables / "inhand_plan_selection.csv")
+    assert set(selection["method"]) == {"rbf", "string"}
+    assert set(selection["n_neighbors"]) == set(TINY["inhand"]["plan_tune"]["n_neighbors"])
+    per_point = selection.groupby(["method", "rank", "n_windows"])
+    assert (per_point["chosen"].sum() == 1).all()
+    best = selection.loc[per_point["score"].idxmax()]  # idxmax: the first of equal scores
+    assert best["chosen"].all()
+    scores = pd.concat(
+        pd.read_csv(path) for path in (tiny_run / "results/inhand/plan_validation").rglob("*.csv")
+    )
+    rates = scores[scores["metric"] == "new_goal_success_rate"]["value"].dropna()
+    assert rates.between(0, 1).all()
+    assert set(scores["world"]) == set(range(TINY["inhand"]["data"]["validation_loops"]))
+    chosen = selection[selection["chosen"]].set_index("method")["n_neighbors"]
+    goals = pd.read_csv(tables / "inhand_goals.csv")
+    for method, rows in goals.groupby("method"):
+        assert set(rows["n_neighbors"]) == {chosen[method]}  # every variant and policy
+
+
 def test_test_split_never_reaches_selection(tiny_run, tmp_path):
     config = yaml.safe_load(yaml.safe_dump(TINY))
     config["inhand"]["data"]["test_seed"] += 500
     config["wam"]["data"]["test_seed"] += 500
     config["compare"]["pomdp"]["data"]["test_seed"] += 500
     workdir = make_workdir(tmp_path / "other_test", config)
-    targets = [f"results/tables/{name}_selection.csv" for name in ("inhand", "wam", "compare")]
+    names = ("inhand", "inhand_plan", "wam", "compare")
+    targets = [f"results/tables/{name}_selection.csv" for name in names]
     result = run_snakemake(workdir, "--cores", "2", *targets)
     assert result.returncode == 0, result.stderr[-3000:]
     for target in targets:
@@ -163,6 +185,11 @@ def _with(path, value):
         (_with(["inhand", "paper_rules"], ["decay"]), "inhand.paper_rules: 'decay' must be"),
         (_with(["inhand", "data", "validation_sequences"], 0), "validation split is empty"),
         (_with(["inhand", "data", "validation_seed"], 5), "inhand validation seeds [5, 6)"),
+        (
+            _with(["inhand", "data", "validation_loops"], 0),
+            "['inhand']['data']['validation_loops']",
+        ),
+        (_with(["inhand", "plan_tune"], {}), "config key inhand.space.n_neighbors is missing"),
         (_with(["wam", "data", "test_seed"], 7), "wam test seeds [7, 8) overlap"),
         (_with(["srl", "eval_fraction"], 1.5), "['srl']['eval_fraction']"),
         (_with(["wam", "train_sizes"], [500]), "wam.train_sizes=500"),

@@ -86,6 +86,7 @@ TINY = {
             "episodes_per_chunk": 2,
             "actions_per_episode": 20,
             "validation_sequences": 1,
+            "validation_loops": 1,
             "test_sequences": 1,
             "test_actions": 6,
         },
@@ -104,8 +105,8 @@ TINY = {
         "tune": {"observation_bandwidth": [2.5, "median"]},
         "paper_rules": ["observation_bandwidth"],
         "policies": ["averaged", "paper", "informative"],
+        "plan_tune": {"n_neighbors": [3, 4]},
         "space": {
-            "n_neighbors": 4,
             "uncertainty_threshold": 20.0,
             "transition_label_gap": 20.0,
             "policy_neighbors": 4,

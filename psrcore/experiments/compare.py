@@ -47,7 +47,7 @@ from psrcore.experiments.compare_models import (
     CannotRun,
     fit_model,
 )
-from psrcore.experiments.declaration import Experiment, Metric, Tunable
+from psrcore.experiments.declaration import Experiment, Metric, Tunable, is_positive_integer
 from psrcore.metrics import knn_mse
 from psrcore.selection import candidate_grid
 from psrcore.utils.stats import group_intervals
@@ -70,10 +70,6 @@ METRICS = (
 )
 
 
-def _is_rank(value):
-    return isinstance(value, int) and not isinstance(value, bool) and value >= 1
-
-
 # the run index's columns (means over the job's training sizes and seeds): the metrics every
 # cell that runs has (the others are in compare.csv)
 _INDEXED = (
@@ -92,7 +88,7 @@ DECLARATION = Experiment(
     point_rule="compare_point",
     metrics=tuple(Metric(name, "scores.csv") for name in _INDEXED),
     selection_metric="normalised_squared_error",
-    tunables=(Tunable("rank", "model", "an integer >= 1", _is_rank, TPSR_MODELS),),
+    tunables=(Tunable("rank", "model", "an integer >= 1", is_positive_integer, TPSR_MODELS),),
     allow_unscored=True,
     inner_axes=("train_size",),
 )

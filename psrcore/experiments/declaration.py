@@ -10,6 +10,11 @@ Selection (ARCHITECTURE.md, "Splits and selection"): every candidate of
 ``selection_metric``; :func:`psrcore.selection.select` picks the best per point; a
 :class:`PaperRule` is a departure from the paper whose paper value runs on test beside the
 selected one, as a value ``paper_<name>`` of the ``variant`` sweep axis.
+
+A second stage, for settings that act only in a closed loop (ARCHITECTURE.md, "Closed-loop
+selection"): the candidates of ``config[<name>]["plan_tune"]`` are scored by closed loops on
+validation worlds with the first stage's values, by ``plan_metric``, and chosen per
+``plan_keys`` (the point's columns the choice is made for; the seeds are pooled).
 """
 
 from collections.abc import Callable
@@ -99,6 +104,12 @@ class Experiment:
     inner_axes : tuple of str
         Columns a point's job loops over inside (its tables hold them, e.g. the training
         sizes of ``compare``); the selection chooses per value of them too.
+    plan_tunables : tuple of Tunable
+        Settings of the second stage (config ``plan_tune``), scored in closed loops.
+    plan_metric : Metric or None
+        The second stage's validation metric.
+    plan_keys : tuple of str
+        Table columns the second stage chooses per.
     """
 
     name: str
@@ -112,6 +123,9 @@ class Experiment:
     paper_rules: tuple = ()
     allow_unscored: bool = False
     inner_axes: tuple = ()
+    plan_tunables: tuple = ()
+    plan_metric: Metric | None = None
+    plan_keys: tuple = ()
 
     def metric(self, name):
         """The :class:`Metric` called ``name``."""
@@ -127,12 +141,14 @@ class Experiment:
         """Run index column -> :meth:`Metric.run_index_spec`."""
         return {metric.name: metric.run_index_spec() for metric in self.metrics}
 
-    def tunable(self, name):
-        for tunable in self.tunables:
+    def tunable(self, name, key="tune"):
+        """The :class:`Tunable` called ``name`` of config key ``key`` (tune or plan_tune)."""
+        tunables = self.plan_tunables if key == "plan_tune" else self.tunables
+        for tunable in tunables:
             if tunable.name == name:
                 return tunable
-        allowed = [t.name for t in self.tunables]
-        raise ValueError(f"config key {self.name}.tune.{name} is not tunable; allowed: {allowed}")
+        allowed = [t.name for t in tunables]
+        raise ValueError(f"config key {self.name}.{key}.{name} is not tunable; allowed: {allowed}")
 
     def table_columns(self, columns):
         """Sweep columns as the tidy tables name them: the method axis is ``method``."""
@@ -142,9 +158,11 @@ class Experiment:
         """A sweep point (column -> value) with its columns named as in the tidy tables."""
         return dict(zip(self.table_columns(point), point.values(), strict=True))
 
-    def tuned_names(self, method, tune):
-        """Names in the config's ``tune`` mapping that apply to ``method``."""
-        return [name for name in tune if method in (self.tunable(name).methods or self.methods)]
+    def tuned_names(self, method, tune, key="tune"):
+        """Names in the config's ``tune`` (or ``plan_tune``) mapping that apply to ``method``."""
+        return [
+            name for name in tune if method in (self.tunable(name, key).methods or self.methods)
+        ]
 
     def variants(self, method, paper_rules=None):
         """Values of the ``variant`` axis for ``method``: selected, then each paper rule's.
@@ -178,37 +196,24 @@ class Experiment:
         paper's value. Returns the groups as new dicts.
         """
         groups = {part: dict(values) for part, values in groups.items()}
+        tunables = {t.name: t for t in (*self.tunables, *self.plan_tunables)}
         if chosen is None:
-            chosen = {t.name: point[t.name] for t in self.tunables if t.name in point}
+            chosen = {name: point[name] for name in tunables if name in point}
         for name, value in chosen.items():
-            groups[self.tunable(name).part][name] = value
+            groups[tunables[name].part][name] = value
         paper = self.paper_rule(point.get("variant", SELECTED_VARIANT))
         if paper is not None:
             groups[paper.part][paper.name] = paper.paper_value
         return groups
 
     def check_config(self, section):
-        """Reject unknown tune keys, bad candidates, paper rules and selection metric.
+        """Reject unknown (plan_)tune keys, bad candidates, paper rules and selection metric.
 
         ``section`` is ``config[self.name]``; messages name the key and the allowed values.
         """
-        for name, candidates in section.get("tune", {}).items():
-            tunable = self.tunable(name)
-            if not isinstance(candidates, list) or not candidates:
-                raise ValueError(
-                    f"config key {self.name}.tune.{name}={candidates!r} must be a non-empty list"
-                )
-            for value in candidates:
-                if not tunable.is_valid(value):
-                    raise ValueError(
-                        f"config key {self.name}.tune.{name}: candidate {value!r} must be "
-                        f"{tunable.allowed}"
-                    )
-            if name in section.get(tunable.part, {}):
-                raise ValueError(
-                    f"config key {self.name}.{tunable.part}.{name} is tuned "
-                    f"({self.name}.tune.{name}): remove it from {self.name}.{tunable.part}"
-                )
+        for key in ("tune", "plan_tune"):
+            for name, candidates in section.get(key, {}).items():
+                self._check_candidates(section, key, name, candidates)
         allowed_rules = [rule.name for rule in self.paper_rules]
         for name in section.get("paper_rules", []):
             if name not in allowed_rules:
@@ -222,6 +227,24 @@ class Experiment:
                 f"{self.metric_names()}"
             )
 
+    def _check_candidates(self, section, key, name, candidates):
+        tunable = self.tunable(name, key)
+        if not isinstance(candidates, list) or not candidates:
+            raise ValueError(
+                f"config key {self.name}.{key}.{name}={candidates!r} must be a non-empty list"
+            )
+        for value in candidates:
+            if not tunable.is_valid(value):
+                raise ValueError(
+                    f"config key {self.name}.{key}.{name}: candidate {value!r} must be "
+                    f"{tunable.allowed}"
+                )
+        if name in section.get(tunable.part, {}):
+            raise ValueError(
+                f"config key {self.name}.{tunable.part}.{name} is tuned "
+                f"({self.name}.{key}.{name}): remove it from {self.name}.{tunable.part}"
+            )
+
     def selection_metric_of(self, section):
         """``selection_metric`` of the config section, else the declared one."""
         return section.get("selection_metric", self.selection_metric)
@@ -232,6 +255,11 @@ def is_positive_number(value):
     return (
         isinstance(value, int | float) and not isinstance(value, bool) and 0 < value < float("inf")
     )
+
+
+def is_positive_integer(value):
+    """True for an integer >= 1 (not a bool)."""
+    return isinstance(value, int) and not isinstance(value, bool) and value >= 1
 
 
 def is_positive_or_median(value):

@@ -18,11 +18,14 @@ from psrcore.experiments.declaration import (
     Metric,
     PaperRule,
     Tunable,
+    is_positive_integer,
+    is_positive_number,
     is_positive_or_median,
     paper_or,
 )
 from psrcore.planning.embedded import BeliefSpace
 from psrcore.planning.informative import InformativePolicy, end_hypotheses
+from psrcore.selection import read_chosen, select
 from psrcore.tpsr import TPSR
 from psrcore.utils.stats import group_intervals
 from psrcore.utils.tables import prepend_columns
@@ -57,6 +60,15 @@ DECLARATION = Experiment(
         PaperRule("observation_bandwidth", "model", None),
         PaperRule("transition_label_gap", "space", None),  # §IV-C: every neighbour lends
     ),
+    # §IV-C leaves N(b) and the pooling open: chosen by closed loops on validation worlds
+    plan_tunables=(
+        Tunable("n_neighbors", "space", "an integer >= 1", is_positive_integer),
+        Tunable("policy_neighbors", "space", "an integer >= 1", is_positive_integer),
+        Tunable("transition_label_gap", "space", "a number > 0 (degrees)", is_positive_number),
+        Tunable("uncertainty_threshold", "space", "a number > 0 (degrees)", is_positive_number),
+    ),
+    plan_metric=Metric("new_goal_success_rate", "scores.csv", lower_is_better=False),
+    plan_keys=("method", "rank", "n_windows"),
 )
 
 # The closed loop's action rules (config inhand.policies): "paper" is §V-C's greedy action of
@@ -64,6 +76,8 @@ DECLARATION = Experiment(
 # nearest, "informative" pushes for information where the marker's end is uncertain
 # (psrcore.planning.informative) and acts as "averaged" elsewhere.
 POLICIES = ("paper", "averaged", "informative")
+# the policy whose validation closed loops choose the plan settings (config inhand.plan_tune)
+PLAN_POLICY = "informative"
 # angles past which the closed loop counts confusions of the marker's two ends, degrees
 END_CONFUSION_FROM_DEG = 60.0
 
@@ -419,6 +433,65 @@ def run_validation(trace, validation, point, model, space):
     return filtering_rows(filtering_table(fitted, embedded, validation), point)
 
 
+def run_plan_validation(
+    trace, make_world, n_worlds, point, model, space, chosen, max_steps, goals=PAPER_GOALS
+):
+    """Closed-loop score of one plan candidate on validation worlds (the second stage).
+
+    ``point`` holds the sweep point and its plan candidate (its ``plan_tune`` columns),
+    ``chosen`` the first stage's values for the point (:func:`read_chosen`). The TPSR is fitted
+    once; :data:`PLAN_POLICY` then drives ``goals`` (default: the paper's, §V-C) in
+    ``make_world(i)`` for ``i < n_worlds``, from the world's ``marker_angle_deg()``. Returns
+    tidy rows per world: ``new_goal_success_rate``, the share of the goals not held when
+    commanded that were reached (NaN if every goal held), and ``pushes``.
+    """
+    model_params, space_params = point_settings(point, model, space, {**chosen, **_plan(point)})
+    train = training_prefix(trace, point["n_windows"], model_params["window"])
+    fitted, embedded = fit_model_and_space(train, model_params, space_params)
+    rows = []
+    for index in range(n_worlds):
+        world = make_world(index)
+        run = execute_goals(
+            fitted, embedded, world, goals, max_steps, None, world.marker_angle_deg(),
+            closed_loop_policy(PLAN_POLICY, fitted, embedded),
+        )  # fmt: skip
+        summary = goal_summary(run)
+        needed = 1 - summary["held_at_start"]
+        rate = (summary["success"] * needed).sum() / needed.sum() if needed.any() else np.nan
+        rows.append((index, DECLARATION.plan_metric.name, rate))
+        rows.append((index, "pushes", summary["pushes"].sum()))
+    table = pd.DataFrame(rows, columns=["world", "metric", "value"])
+    return _with_point(table, {**point, **chosen})
+
+
+def _plan(point):
+    return {t.name: point[t.name] for t in DECLARATION.plan_tunables if t.name in point}
+
+
+def plan_selection(score_tables, tuned):
+    """The second stage's choice: the best mean ``plan_metric`` per ``DECLARATION.plan_keys``.
+
+    ``score_tables`` are the tidy rows of every candidate (:func:`run_plan_validation`), in
+    candidate order; the mean pools the seeds and worlds, skipping worlds whose goals all held.
+    Ties go to the first candidate. Returns :func:`psrcore.selection.select`'s table (empty,
+    with its columns, when nothing is tuned).
+    """
+    keys, metric = list(DECLARATION.plan_keys), DECLARATION.plan_metric
+    if not score_tables:
+        return pd.DataFrame(columns=[*keys, *tuned, "metric", "score", "chosen"])
+    scores = pd.concat(score_tables, ignore_index=True)
+    rows = scores[scores["metric"] == metric.name]
+    means = rows.groupby([*keys, *tuned], sort=False)["value"].mean().reset_index()
+    means = means.assign(metric=metric.name)
+    return select(means, keys, tuned, metric.name, metric.lower_is_better)
+
+
+def read_point_chosen(selection, plan_selection, point, tune, plan_tune):
+    """Both stages' values for a test ``point``: the CSVs of rules select and inhand_plan_select."""
+    chosen = read_chosen(selection, DECLARATION, point, tune)
+    return {**chosen, **read_chosen(plan_selection, DECLARATION, point, plan_tune, "plan_tune")}
+
+
 def run_point(
     trace, tests, make_world, point, model, space, chosen, max_steps, policies, progress=None
 ):
@@ -433,7 +506,8 @@ def run_point(
     model_params, space_params = point_settings(point, model, space, chosen)
     used = {
         t.name: paper_or(model_params.get(t.name, space_params.get(t.name)))
-        for t in DECLARATION.tunables
+        for t in (*DECLARATION.tunables, *DECLARATION.plan_tunables)
+        if t in DECLARATION.tunables or t.name in chosen
     }
     labelled = {**point, **used}
     train = training_prefix(trace, point["n_windows"], model_params["window"])

@@ -85,6 +85,7 @@ rule bench_inhand:
     input:
         train=INHAND_TRAIN,
         selection="results/tables/inhand_selection.csv",
+        plan_selection="results/tables/inhand_plan_selection.csv",
     output:
         "results/bench/inhand.json",
     log:
@@ -103,6 +104,7 @@ rule bench_inhand:
             "--n-actions": INHAND["bench"]["actions"],
             "--train": list(input.train),
             "--selection": input.selection,
+            "--plan-selection": input.plan_selection,
             "--point": json.dumps(
                 {
                     "features": shown_features(INHAND["features"]),
@@ -112,6 +114,7 @@ rule bench_inhand:
             "--model": json.dumps(INHAND["model"]),
             "--space": json.dumps(INHAND["space"]),
             "--tune": json.dumps(INHAND.get("tune", {})),
+            "--plan-tune": json.dumps(INHAND_PLAN_TUNE),
             "--policies": INHAND["policies"],
             "--goals-max-steps": INHAND["bench"]["goals_max_steps"],
         },

@@ -61,14 +61,15 @@ def with_variants(declaration, space, section):
     return sweep_space(rows, [*space.dataframe.columns, "variant"])
 
 
-def with_candidates(declaration, space, section):
-    """Validation points: every row of ``space`` its method tunes x each candidate."""
-    grid = candidate_grid(section.get("tune", {}))
-    columns = list(space.dataframe.columns) + list(section.get("tune", {}))
+def with_candidates(declaration, space, section, key="tune"):
+    """Validation points: every row of ``space`` its method tunes x each candidate of ``key``."""
+    tune = section.get(key, {})
+    grid = candidate_grid(tune)
+    columns = list(space.dataframe.columns) + list(tune)
     rows = []
     for row in space.dataframe.itertuples(index=False):
         method = getattr(row, declaration.method_axis)
-        if declaration.tuned_names(method, section.get("tune", {})):
+        if declaration.tuned_names(method, tune, key):
             rows += [(*row, *candidate.values()) for candidate in grid]
     return sweep_space(rows, columns)
 

@@ -1,6 +1,8 @@
 # Paper 000: TPSR in-hand manipulation in the Drake world (envs_drake/inhand.py).
 # Splits: training chunks, validation and test sequences (disjoint seeds); the tuned values
 # are chosen on validation (rule inhand_validate, then select) and only they run on test.
+# The plan settings (inhand.plan_tune) are then chosen by closed loops in validation worlds
+# (rule inhand_plan_validate, then inhand_plan_select).
 from psrcore.experiments.inhand import DECLARATION as INHAND_DECLARATION
 from psrcore.experiments.inhand import windows_per_episode
 
@@ -8,11 +10,28 @@ INHAND = config["inhand"]
 INHAND_DATA = INHAND["data"]
 INHAND_CATEGORY = INHAND_DECLARATION.category
 INHAND_DECLARATION.check_config(INHAND)
+INHAND_PLAN_TUNE = INHAND.get("plan_tune", {})
+for _tunable in INHAND_DECLARATION.plan_tunables:
+    if _tunable.name not in INHAND["space"] and _tunable.name not in INHAND_PLAN_TUNE:
+        raise ValueError(
+            f"config key inhand.space.{_tunable.name} is missing: give it "
+            f"({_tunable.allowed}) or its candidates in inhand.plan_tune.{_tunable.name}"
+        )
+# the filtering stage's B-space: the read-out is the nearest embedded state, which no plan
+# setting changes, so each tuned one takes its first candidate there
+INHAND_FILTERING_SPACE = {
+    **INHAND["space"],
+    **{name: values[0] for name, values in INHAND_PLAN_TUNE.items()},
+}
 INHAND_SPLITS = {
     "train": (INHAND_DATA["seed"], INHAND_DATA["train_chunks"]),
     "validation": (INHAND_DATA["validation_seed"], INHAND_DATA["validation_sequences"]),
     "test": (INHAND_DATA["test_seed"], INHAND_DATA["test_sequences"]),
     "closed loop": (INHAND_DATA["test_seed"] + 10000, max(INHAND["seeds"]) + 1),
+    "validation closed loop": (
+        INHAND_DATA["validation_seed"] + 10000,
+        INHAND_DATA["validation_loops"],
+    ),
 }
 check_splits("inhand", INHAND_SPLITS)
 _inhand_windows = (
@@ -45,6 +64,9 @@ _inhand_points = product_space(
 )
 INHAND_SPACE = with_variants(INHAND_DECLARATION, _inhand_points, INHAND)
 INHAND_VALIDATION_SPACE = with_candidates(INHAND_DECLARATION, _inhand_points, INHAND)
+INHAND_PLAN_SPACE = with_candidates(
+    INHAND_DECLARATION, _inhand_points, INHAND, "plan_tune"
+)
 INHAND_POINT = INHAND_SPACE.wildcard_pattern
 
 
@@ -72,6 +94,7 @@ register_experiment(
         "results/tables/inhand_filtering.csv",
         "results/tables/inhand_goals.csv",
         "results/tables/inhand_selection.csv",
+        "results/tables/inhand_plan_selection.csv",
         "results/figures/inhand_fig2c_features.png",
         "results/figures/inhand_fig3_bspace.png",
         "results/figures/inhand_fig4_filtering.png",
@@ -92,6 +115,7 @@ wildcard_constraints:
 
 # cheap jobs run on the submitting host, not as cluster jobs
 localrules:
+    inhand_plan_select,
     inhand_tables,
     inhand_fig3_fig5,
     inhand_fig4,
@@ -150,9 +174,63 @@ rule inhand_validate:
     params:
         point=INHAND_VALIDATION_SPACE.instance,
         model=INHAND["model"],
-        space=INHAND["space"],
+        space=INHAND_FILTERING_SPACE,
     script:
         "../scripts/inhand_validate.py"
+
+
+rule inhand_plan_validate:
+    """One in-hand plan candidate: closed loops in the validation worlds."""
+    input:
+        train=INHAND_TRAIN,
+        selection="results/tables/inhand_selection.csv",
+    output:
+        scores=f"results/inhand/plan_validation/{INHAND_PLAN_SPACE.wildcard_pattern}/scores.csv",
+        params=f"results/inhand/plan_validation/{INHAND_PLAN_SPACE.wildcard_pattern}/params.json",
+    log:
+        f"results/logs/inhand_plan_validate/{INHAND_PLAN_SPACE.wildcard_pattern}.log",
+    benchmark:
+        f"results/benchmarks/inhand_plan_validate/{INHAND_PLAN_SPACE.wildcard_pattern}.tsv"
+    conda:
+        "../../envs_drake/environment.yaml"
+    threads: 1
+    resources:
+        **get_resources("inhand_plan_validate"),
+    params:
+        point=INHAND_PLAN_SPACE.instance,
+        model=INHAND["model"],
+        space=INHAND["space"],
+        world=INHAND["world"],
+        tune=INHAND.get("tune", {}),
+        world_seed=INHAND_SPLITS["validation closed loop"][0],
+        n_worlds=INHAND_SPLITS["validation closed loop"][1],
+        goals_max_steps=INHAND["goals_max_steps"],
+    script:
+        "../scripts/inhand_plan_validate.py"
+
+
+rule inhand_plan_select:
+    """In-hand plan settings with the most goals in the validation closed loops."""
+    input:
+        point_files("inhand/plan_validation", "scores.csv", INHAND_PLAN_SPACE),
+    output:
+        selection=report(
+            "results/tables/inhand_plan_selection.csv",
+            caption="../report/inhand_plan_selection.rst",
+            category=INHAND_CATEGORY,
+            subcategory="Selection",
+            labels={"experiment": "inhand", "table": "plan selection"},
+        ),
+        selection_md="results/tables/inhand_plan_selection.md",
+    log:
+        "results/logs/inhand_plan_select.log",
+    conda:
+        "../envs/psrcore.yaml"
+    threads: 1
+    params:
+        tuned=list(INHAND_PLAN_TUNE),
+    script:
+        "../scripts/inhand_plan_select.py"
 
 
 rule inhand_point:
@@ -161,6 +239,7 @@ rule inhand_point:
         train=INHAND_TRAIN,
         test=split_files("inhand", "test", INHAND_SPLITS["test"][1]),
         selection="results/tables/inhand_selection.csv",
+        plan_selection="results/tables/inhand_plan_selection.csv",
     output:
         filtering=report(
             f"results/inhand/{INHAND_POINT}/filtering.csv",
@@ -190,6 +269,7 @@ rule inhand_point:
         space=INHAND["space"],
         world=INHAND["world"],
         tune=INHAND.get("tune", {}),
+        plan_tune=INHAND_PLAN_TUNE,
         world_seed=lambda wildcards: INHAND_SPLITS["closed loop"][0]
         + int(wildcards.seed),
         policies=lambda wildcards: (

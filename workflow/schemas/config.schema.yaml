@@ -245,7 +245,8 @@ properties:
         type: object
         additionalProperties: false
         required: [seed, validation_seed, test_seed, train_chunks, episodes_per_chunk,
-                   actions_per_episode, validation_sequences, test_sequences, test_actions]
+                   actions_per_episode, validation_sequences, validation_loops, test_sequences,
+                   test_actions]
         properties:
           seed: {$ref: "#/$defs/seed"}
           validation_seed: {$ref: "#/$defs/seed"}
@@ -254,6 +255,7 @@ properties:
           episodes_per_chunk: {$ref: "#/$defs/positive_int"}
           actions_per_episode: {type: integer, minimum: 2}
           validation_sequences: {type: integer, minimum: 0}
+          validation_loops: {$ref: "#/$defs/positive_int"}
           test_sequences: {type: integer, minimum: 0}
           test_actions: {type: integer, minimum: 2}
       features:
@@ -281,6 +283,7 @@ properties:
           decay: {type: number, exclusiveMinimum: 0, maximum: 1}
           subsequence_length: {$ref: "#/$defs/positive_int"}
       tune: {$ref: "#/$defs/tune"}
+      plan_tune: {$ref: "#/$defs/tune"}
       paper_rules: {$ref: "#/$defs/paper_rules"}
       selection_metric: {$ref: "#/$defs/selection_metric"}
       policies:
@@ -291,8 +294,9 @@ properties:
       space:
         type: object
         additionalProperties: false
-        required: [n_neighbors, uncertainty_threshold, transition_label_gap, policy_neighbors,
-                   discount, min_steps, max_steps]
+        # n_neighbors, uncertainty_threshold, transition_label_gap and policy_neighbors may
+        # be tuned in plan_tune instead (checked by the workflow)
+        required: [discount, min_steps, max_steps]
         properties:
           n_neighbors: {$ref: "#/$defs/positive_int"}
           uncertainty_threshold: {type: number, exclusiveMinimum: 0}

@@ -2,14 +2,17 @@
 
 from envs_drake.inhand import InHandParams, InHandWorld
 from psrcore.data import load_trajectories
-from psrcore.experiments.inhand import DECLARATION, run_point
-from psrcore.selection import point_values, read_chosen
+from psrcore.experiments.inhand import read_point_chosen, run_point
+from psrcore.selection import point_values
 from psrcore.utils import limit_blas_threads, log_progress, log_to_file, write_table
 from psrcore.utils.runs import save_run_params
 
 log = log_to_file(snakemake.log[0])
 point = point_values(snakemake.params.point)
-chosen = read_chosen(snakemake.input.selection, DECLARATION, point, snakemake.params.tune)
+chosen = read_point_chosen(
+    snakemake.input.selection, snakemake.input.plan_selection, point,
+    snakemake.params.tune, snakemake.params.plan_tune,
+)  # fmt: skip
 log.info("sweep point %s, chosen on validation %s", point, chosen)
 with limit_blas_threads(snakemake.threads):
     trace = [t for path in snakemake.input.train for t in load_trajectories(path)]
