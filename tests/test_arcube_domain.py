@@ -5,6 +5,7 @@ import itertools
 import numpy as np
 import pytest
 
+from psrcore.domains import _arcube_statistics
 from psrcore.domains.arcube import ACTIONS, ARCubeWorld
 from psrcore.planning._reference import _outcome_distribution
 from psrcore.planning.information import outcome_statistics
@@ -165,6 +166,35 @@ def test_outcome_statistics_default_is_one_full_belief(world):
         expected_p, expected_s = outcome_statistics(joint)
         np.testing.assert_allclose(p[0], expected_p, atol=1e-14)
         np.testing.assert_allclose(s[0], expected_s, atol=1e-14)
+
+
+@pytest.mark.parametrize("detection_noise", [0.0, 0.05])
+def test_one_belief_totals_with_repeated_rows_equal_the_dense_tables(detection_noise):
+    """The greedy path (one belief, S over all outcomes) groups equal rows; bound 1e-13."""
+    world = ARCubeWorld(200, detection_noise=detection_noise, random_state=2)
+    rng = np.random.default_rng(5)
+    patterns = rng.dirichlet(np.ones(24), size=7)
+    patterns[2, ::4] = 0.0
+    belief = patterns[rng.integers(len(patterns), size=150)] * rng.integers(1, 3, size=(150, 1))
+    belief /= belief.sum()
+    objects = rng.choice(world.n_objects, size=150, replace=False)
+    totals = world.outcome_statistics(belief, objects, per_outcome=False)
+    dense = world.grouped_joint_outcome_probabilities(belief, objects)
+    for (_, p, s_total), (_, _, joint) in zip(totals, dense, strict=True):
+        expected_p, expected_s = outcome_statistics(joint)
+        np.testing.assert_allclose(p[0], expected_p, rtol=0, atol=1e-13)
+        np.testing.assert_allclose(s_total[0, :, 0], expected_s.sum(axis=-1), rtol=0, atol=1e-13)
+
+
+def test_distinct_rows_are_exact_even_when_keys_collide(monkeypatch):
+    belief = np.array([[0.1, 0.2], [0.3, 0.4], [0.1, 0.2]])
+    first, inverse, counts = _arcube_statistics._distinct_rows(belief)
+    np.testing.assert_array_equal(belief[first[inverse]], belief)
+    assert sorted(counts) == [1, 2]
+    monkeypatch.setattr(_arcube_statistics, "_ROW_KEY", np.zeros(24, dtype=np.uint64))
+    first, inverse, counts = _arcube_statistics._distinct_rows(belief)  # one key for all
+    np.testing.assert_array_equal(belief[first[inverse]], belief)
+    np.testing.assert_array_equal(counts, [1, 1, 1])
 
 
 @pytest.mark.parametrize("detection_noise", [0.0, 0.1])

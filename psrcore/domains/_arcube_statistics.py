@@ -23,9 +23,11 @@ follow from a handful of numbers per cube:
 So one matrix product gives every distinct value, one ``log`` pass their
 ``p ln p``, and the column sums are the per-cube values scattered to the tags of
 each cube by inclusion-exclusion over the four cases above (``np.bincount``).
-The sums run in another order than over the dense table; both agree to
-rounding (``tests/test_arcube_domain.py`` bounds the difference by 1e-13
-absolute on normalised beliefs).
+For one belief and ``S`` summed over the outcomes (the greedy MI, eqs. 8-9), the
+``p ln p`` is taken once per distinct belief row (cubes with equal rows have
+equal entries) and weighted by its count. The sums run in another order than
+over the dense table; both agree to rounding (``tests/test_arcube_domain.py``
+bounds the difference by 1e-13 absolute on normalised beliefs).
 """
 
 import numpy as np
@@ -36,6 +38,26 @@ _CHUNK = 512  # rows per pass: the temporaries of one pass stay in cache
 # axis of each per-belief sum that runs over beliefs (segments)
 _SEGMENT_AXIS = {"per_belief": 1, "binary": 1, "view_mass": 0, "view_plogp": 0, "view_tags": 1}
 _N_STATS = 4  # per-belief sums: mass, p ln p of delta^2 m, epsilon m, (1 - epsilon) m
+# odd 64-bit multipliers: a row's key is its bit patterns' weighted sum modulo 2**64
+_ROW_KEY = np.random.default_rng(0).integers(2**63, size=24, dtype=np.uint64) * 2 + 1
+
+
+def _distinct_rows(belief):
+    """``(first, inverse, counts)``: row ``i`` of ``belief`` equals row ``first[inverse[i]]``.
+
+    Rows are keyed by a hash of their bits; rows that share a key but differ (a
+    collision) are caught by comparing every row with its representative, and
+    then every row counts as distinct. So the grouping is exact.
+    """
+    bits = np.ascontiguousarray(belief).view(np.uint64)
+    keys = (bits * _ROW_KEY[: belief.shape[1]]).sum(axis=1, dtype=np.uint64)
+    _, first, inverse, counts = np.unique(
+        keys, return_index=True, return_inverse=True, return_counts=True
+    )
+    if not np.array_equal(belief[first[inverse]], belief):
+        every = np.arange(belief.shape[0])
+        return every, every, np.ones(belief.shape[0])
+    return first, inverse, counts
 
 
 def _bins(table, segments, n_segments, stride):
@@ -79,6 +101,8 @@ class FactoredStatistics:
         face_tag_pairs = (
             world.object_tags[:, :, None] * n_tags + world.object_tags[:, None, :]
         ).reshape(world.n_objects, 1, n_faces * n_faces)
+        # the same pairs per view, without the offsets: (n_views, n_objects, 24)
+        self.read_pairs_by_view = (self.read_pair_table - view_offsets).transpose(1, 0, 2).copy()
         self.pair_table = face_tag_pairs + view_offsets  # (n_objects, n_views, 36)
         self.view_tag_table = (
             self.face_tags[:, None, :] + n_tags * np.arange(len(after))[None, :, None]
@@ -141,6 +165,8 @@ class FactoredStatistics:
     def __call__(self, belief, objects, segments, n_segments, per_outcome):
         """See ``ARCubeWorld.outcome_statistics``."""
         belief = np.asarray(belief, dtype=float)
+        if n_segments == 1 and not per_outcome:
+            return self._assemble(self._one_belief_sums(belief, objects), 1, False)
         n_rows = belief.shape[0]
         # row i is cube i (one full belief): the lookup tables are used as they are, no gathers
         objects = None if objects is None else np.asarray(objects)
@@ -167,18 +193,69 @@ class FactoredStatistics:
                 sums[key][(slice(None),) * axis + (slice(first, first + n_local),)] += local
         return self._assemble(sums, n_segments, per_outcome)
 
+    def _plogp_values(self, values, mass):
+        """``p ln p`` of the table entries ``values`` of rows with masses ``mass``."""
+        if self.epsilon > 0 and mass.min() > 0:  # every value >= delta^2 m > 0
+            h = np.log(values)
+            h *= values
+            return h
+        return plogp(values)
+
+    def _one_belief_sums(self, belief, objects):
+        """The per-belief sums of one belief, ``S`` summed over the outcomes (the greedy MI).
+
+        Cubes with equal belief rows (all of them at the uniform start, and after
+        a few statuses those that agree on where the tags seen are) have equal
+        table entries, so ``p ln p`` is taken once per distinct row and weighted
+        by its count; the sums over cubes are then plain column sums (no bins).
+        """
+        objects = slice(None) if objects is None else np.asarray(objects)
+        masses = belief @ self.mass_matrix
+        mass, visible = masses[:, 0], masses[:, 1:]
+        first, inverse, counts = _distinct_rows(belief)
+        plogp_totals, binary_h = self._distinct_plogp(belief[first], mass[first], counts)
+        s = self.slices
+        per_belief = [mass.sum(), *(plogp_totals[s[key]][0] for key in ("base", "flip", "keep"))]
+        tag_index = self.face_tags[objects].ravel()
+        binary = [(1 - 2 * self.epsilon) * visible, *(h[inverse] for h in binary_h)]
+        return {
+            "per_belief": np.array(per_belief)[:, None],
+            "binary": np.stack(
+                [np.bincount(tag_index, w.ravel(), minlength=self.n_tags) for w in binary]
+            )[:, None, :],
+            "view_mass": np.stack(
+                [
+                    np.bincount(pairs[objects].ravel(), belief.ravel(), minlength=self.n_tags**2)
+                    for pairs in self.read_pairs_by_view
+                ]
+            )[None],
+            "view_plogp": (plogp_totals @ self.view_total_weights)[None],
+        }
+
+    def _distinct_plogp(self, rows, mass, counts):
+        """Count-weighted column sums of ``p ln p`` over ``rows``, and each row's TRACK terms.
+
+        Returns the sums (n_values,) and the two (n_rows, 6) differences that
+        :meth:`_sums` scatters to the tags of each cube (converged - flip, other - keep).
+        """
+        s = self.slices
+        totals = np.zeros(self.n_values)
+        converged, other = np.empty((2, rows.shape[0], self.n_faces))
+        for start in range(0, rows.shape[0], _CHUNK):
+            chunk = slice(start, start + _CHUNK)
+            h = self._plogp_values(rows[chunk] @ self.value_matrix, mass[chunk])
+            totals += counts[chunk] @ h
+            converged[chunk] = h[:, s["converged"]] - h[:, s["flip"]]
+            other[chunk] = h[:, s["other"]] - h[:, s["keep"]]
+        return totals, (converged, other)
+
     def _sums(self, belief, objects, segments, n_segments, per_outcome):
         """Per-belief sums of one chunk of rows."""
         n_rows, n_views = belief.shape[0], len(self.view_actions)
         n_tags, s = self.n_tags, self.slices
         masses = belief @ self.mass_matrix
         mass, visible = masses[:, 0], masses[:, 1:]
-        values = belief @ self.value_matrix
-        if self.epsilon > 0 and mass.min() > 0:  # every value >= delta^2 m > 0
-            h = np.log(values)
-            h *= values
-        else:
-            h = plogp(values)
+        h = self._plogp_values(belief @ self.value_matrix, mass)
         h_base, h_flip, h_keep = h[:, s["base"]], h[:, s["flip"]], h[:, s["keep"]]
         sums = {
             "per_belief": np.bincount(
