@@ -25,6 +25,7 @@ POLICIES = ("greedy_mi", "lookahead_mi", "random")
 _LN2 = np.log(2.0)
 _TINY = np.finfo(float).tiny
 _PLAN_CACHE_SIZE = 16  # beliefs whose lookahead_mi action is memoised
+_POSTERIOR_BLOCK_ROWS = 8192  # lookahead posteriors' rows per batch
 _TIE_TOLERANCE = 1e-9  # bits or actions: closer values are ties (far above rounding, 1e-12)
 
 
@@ -36,6 +37,13 @@ def _first_best(values):
     the tolerance makes the choice the first of them whatever the order.
     """
     return int(np.flatnonzero(values >= values.max() - _TIE_TOLERANCE)[0])
+
+
+def _blocks(counts, size):
+    """Consecutive slices of items with ``counts`` rows, each about ``size`` rows (>= 1 item)."""
+    cuts = np.searchsorted(np.cumsum(counts), np.arange(size, np.sum(counts), size))
+    bounds = np.unique(np.concatenate([[0], cuts, [len(counts)]]))
+    return [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
 
 
 def _check_distribution(p, name, axis=None):
@@ -390,13 +398,32 @@ class MIPlanner:
     def _posterior_costs(self, rows, objects, starts, segments, action, outcome, parent, depth):
         """Best cost at ``depth - 1`` of each posterior (eq. 7) after (action, outcome) of a parent.
 
+        The posteriors are independent, so they go in blocks of about
+        ``_POSTERIOR_BLOCK_ROWS`` rows: the temporaries stay a few MB (fresh
+        arrays of tens of MB cost more in page faults than the arithmetic).
+        """
+        counts = np.diff(np.append(starts, len(segments)))[parent]
+        best = np.zeros(len(parent))
+        for block in _blocks(counts, _POSTERIOR_BLOCK_ROWS):
+            best[block] = self._block_posterior_costs(
+                rows,
+                objects,
+                starts,
+                action[block],
+                outcome[block],
+                parent[block],
+                counts[block],
+                depth,
+            )
+        return best
+
+    def _block_posterior_costs(self, rows, objects, starts, action, outcome, parent, counts, depth):
+        """:meth:`_posterior_costs` of one block of posteriors, each of ``counts`` parent rows.
+
         The rows of each posterior are its parent's rows moved by the action,
         times the likelihood of the outcome, pruned to the cubes above
         ``prune_tolerance`` x its most likely one and renormalised.
         """
-        if len(parent) == 0:
-            return np.zeros(0)
-        counts = np.diff(np.append(starts, len(segments)))[parent]
         child = np.repeat(np.arange(len(parent)), counts)
         first = np.cumsum(counts) - counts
         row = starts[parent][child] + np.arange(len(child)) - first[child]
