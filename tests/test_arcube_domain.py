@@ -169,21 +169,34 @@ def test_outcome_statistics_default_is_one_full_belief(world):
 
 
 @pytest.mark.parametrize("detection_noise", [0.0, 0.05])
-def test_one_belief_totals_with_repeated_rows_equal_the_dense_tables(detection_noise):
-    """The greedy path (one belief, S over all outcomes) groups equal rows; bound 1e-13."""
+def test_statistics_of_repeated_rows_equal_the_dense_tables(detection_noise):
+    """Rows repeated within and across beliefs (computed once per distinct row); bound 1e-13.
+
+    Both paths: one belief with S over the outcomes (greedy), and a batch per outcome.
+    """
     world = ARCubeWorld(200, detection_noise=detection_noise, random_state=2)
     rng = np.random.default_rng(5)
     patterns = rng.dirichlet(np.ones(24), size=7)
     patterns[2, ::4] = 0.0
-    belief = patterns[rng.integers(len(patterns), size=150)] * rng.integers(1, 3, size=(150, 1))
-    belief /= belief.sum()
-    objects = rng.choice(world.n_objects, size=150, replace=False)
-    totals = world.outcome_statistics(belief, objects, per_outcome=False)
-    dense = world.grouped_joint_outcome_probabilities(belief, objects)
-    for (_, p, s_total), (_, _, joint) in zip(totals, dense, strict=True):
-        expected_p, expected_s = outcome_statistics(joint)
-        np.testing.assert_allclose(p[0], expected_p, rtol=0, atol=1e-13)
-        np.testing.assert_allclose(s_total[0, :, 0], expected_s.sum(axis=-1), rtol=0, atol=1e-13)
+    n_rows, n_segments = 1000, 5
+    belief = patterns[rng.integers(len(patterns), size=n_rows)]
+    belief *= rng.integers(1, 3, size=(n_rows, 1))
+    segments = np.repeat(np.arange(n_segments), n_rows // n_segments)
+    objects = np.concatenate(
+        [rng.choice(world.n_objects, size=n_rows // n_segments, replace=False)] * n_segments
+    )
+    belief /= np.bincount(segments, belief.sum(axis=1))[segments, None]
+    batch = world.outcome_statistics(belief, objects, segments, n_segments)
+    for segment in range(n_segments):
+        rows = segments == segment
+        one = world.outcome_statistics(belief[rows], objects[rows], per_outcome=False)
+        dense = world.grouped_joint_outcome_probabilities(belief[rows], objects[rows])
+        for (_, p, s), (_, p_one, s_one), (_, _, joint) in zip(batch, one, dense, strict=True):
+            expected_p, expected_s = outcome_statistics(joint)
+            np.testing.assert_allclose(p[segment], expected_p, rtol=0, atol=1e-13)
+            np.testing.assert_allclose(s[segment], expected_s, rtol=0, atol=1e-13)
+            np.testing.assert_allclose(p_one[0], expected_p, rtol=0, atol=1e-13)
+            np.testing.assert_allclose(s_one[0, :, 0], expected_s.sum(axis=-1), rtol=0, atol=1e-13)
 
 
 def test_distinct_rows_are_exact_even_when_keys_collide(monkeypatch):

@@ -60,6 +60,11 @@ def _distinct_rows(belief):
     return first, inverse, counts
 
 
+def _gather(terms, inverse, axis):
+    """``terms`` of the distinct rows (along ``axis``) for every row (``inverse`` None: as is)."""
+    return terms if inverse is None else np.take(terms, inverse, axis=axis)
+
+
 def _bins(table, segments, n_segments, stride):
     """Bins ``segment * stride + table`` of each row (``table`` as it is for one belief)."""
     if n_segments == 1:
@@ -250,29 +255,35 @@ class FactoredStatistics:
         return totals, (converged, other)
 
     def _sums(self, belief, objects, segments, n_segments, per_outcome):
-        """Per-belief sums of one chunk of rows."""
+        """Per-belief sums of one chunk of rows.
+
+        The ``p ln p`` terms of a row depend on the row only, and the lookahead's
+        posteriors repeat rows (cubes that agree on where the tags seen are), so
+        they are computed once per distinct row and gathered to the rows, whose
+        cubes' tags then place them in the bins.
+        """
         n_rows, n_views = belief.shape[0], len(self.view_actions)
-        n_tags, s = self.n_tags, self.slices
+        n_tags = self.n_tags
         masses = belief @ self.mass_matrix
         mass, visible = masses[:, 0], masses[:, 1:]
-        h = self._plogp_values(belief @ self.value_matrix, mass)
-        h_base, h_flip, h_keep = h[:, s["base"]], h[:, s["flip"]], h[:, s["keep"]]
+        first, inverse, _ = _distinct_rows(belief)
+        if len(first) == n_rows:  # no repeats: nothing to gather
+            first, inverse = slice(None), None
+        h = self._plogp_values(belief[first] @ self.value_matrix, mass[first])
+        h_base, h_flip, h_keep = _gather(self._per_row_terms(h), inverse, axis=1)
         sums = {
             "per_belief": np.bincount(
                 (segments + n_segments * np.arange(_N_STATS)[:, None]).ravel(),
-                np.concatenate([mass, h_base[:, 0], h_flip[:, 0], h_keep[:, 0]]),
+                np.concatenate([mass, h_base, h_flip, h_keep]),
                 minlength=_N_STATS * n_segments,
             ).reshape(_N_STATS, n_segments)
         }
         tag_index = _bins(self.face_tags[objects], segments, n_segments, n_tags).ravel()
+        converged, other = _gather(self._track_terms(h), inverse, axis=1)
         sums["binary"] = np.concatenate(
             [
                 np.bincount(tag_index, weights.ravel(), minlength=n_segments * n_tags)
-                for weights in (
-                    (1 - 2 * self.epsilon) * visible,
-                    h[:, s["converged"]] - h_flip,
-                    h[:, s["other"]] - h_keep,
-                )
+                for weights in ((1 - 2 * self.epsilon) * visible, converged, other)
             ]
         ).reshape(3, n_segments, n_tags)
         # P of a view action: delta^2 M + alpha delta (R[z_f] + C[z_t]) + alpha^2 W, with W
@@ -286,20 +297,13 @@ class FactoredStatistics:
         if not per_outcome:
             sums["view_plogp"] = np.bincount(
                 (segments[:, None] * n_views + np.arange(n_views)).ravel(),
-                (h @ self.view_total_weights).ravel(),
+                _gather(h @ self.view_total_weights, inverse, axis=0).ravel(),
                 minlength=n_segments * n_views,
             ).reshape(n_segments, n_views)
             return sums
-        # S by inclusion-exclusion: block - row - column + base on the cube's tag pairs,
-        # row - base on its front tags, column - base on its top tags, base everywhere
-        n_faces = self.n_faces
-        h_row = h[:, s["row"]].reshape(n_rows, n_views, n_faces)
-        h_col = h[:, s["col"]].reshape(n_rows, n_views, n_faces)
-        rest = h_row[..., :, None] + (h_col - h_base[:, :, None])[..., None, :]  # one broadcast
-        corrections = h[:, s["block"]].reshape(n_rows, n_views, n_faces, n_faces) - rest
         sums["view_plogp"] = np.bincount(
             _bins(self.pair_table[objects], segments, n_segments, n_view_bins).ravel(),
-            corrections.ravel(),
+            _gather(self._view_pair_terms(h), inverse, axis=0).ravel(),
             minlength=n_segments * n_view_bins,
         ).reshape(n_segments, n_views, n_tags**2)
         view_tag_index = _bins(
@@ -307,15 +311,44 @@ class FactoredStatistics:
         ).ravel()
         sums["view_tags"] = np.stack(
             [
-                np.bincount(
-                    view_tag_index,
-                    (v - h_base[:, :, None]).ravel(),
-                    minlength=n_segments * n_views * n_tags,
-                )
-                for v in (h_row, h_col)
+                np.bincount(view_tag_index, v.ravel(), minlength=n_segments * n_views * n_tags)
+                for v in _gather(self._view_tag_terms(h), inverse, axis=1)
             ]
         ).reshape(2, n_segments, n_views, n_tags)
         return sums
+
+    def _per_row_terms(self, h):
+        """(3, n_rows): ``p ln p`` of delta^2 m, epsilon m and (1 - epsilon) m."""
+        s = self.slices
+        return np.stack([h[:, s["base"]][:, 0], h[:, s["flip"]][:, 0], h[:, s["keep"]][:, 0]])
+
+    def _track_terms(self, h):
+        """(2, n_rows, 6): a TRACK's converged - flip and other - keep terms per face."""
+        s = self.slices
+        return np.stack(
+            [h[:, s["converged"]] - h[:, s["flip"]], h[:, s["other"]] - h[:, s["keep"]]]
+        )
+
+    def _view_pair_terms(self, h):
+        """(n_rows, n_views, 6, 6): block - row - column + base, on each cube's face pairs.
+
+        With :meth:`_view_tag_terms` and the base everywhere, ``S`` of a view by
+        inclusion-exclusion over the four cases of the module docstring.
+        """
+        s, n_rows, n_faces = self.slices, h.shape[0], self.n_faces
+        h_row = h[:, s["row"]].reshape(n_rows, -1, n_faces)
+        h_col = h[:, s["col"]].reshape(n_rows, -1, n_faces)
+        h_base = h[:, s["base"]][:, :, None]
+        rest = h_row[..., :, None] + (h_col - h_base)[..., None, :]  # one broadcast
+        return h[:, s["block"]].reshape(rest.shape) - rest
+
+    def _view_tag_terms(self, h):
+        """(2, n_rows, n_views, 6): row - base on each cube's front faces, column - base on top."""
+        s, n_rows = self.slices, h.shape[0]
+        h_base = h[:, s["base"]][:, :, None]
+        return np.stack(
+            [h[:, s[key]].reshape(n_rows, -1, self.n_faces) - h_base for key in ("row", "col")]
+        )
 
     def _assemble(self, sums, n_segments, per_outcome):
         """(actions, P, S) per outcome space from the per-belief sums."""
