@@ -49,15 +49,19 @@ def _distinct_rows(belief):
     collision) are caught by comparing every row with its representative, and
     then every row counts as distinct. So the grouping is exact.
     """
-    bits = np.ascontiguousarray(belief).view(np.uint64)
-    keys = (bits * _ROW_KEY[: belief.shape[1]]).sum(axis=1, dtype=np.uint64)
-    _, first, inverse, counts = np.unique(
-        keys, return_index=True, return_inverse=True, return_counts=True
-    )
+    keys = np.ascontiguousarray(belief).view(np.uint64) @ _ROW_KEY[: belief.shape[1]]
+    order = np.argsort(keys)
+    sorted_keys = keys[order]
+    starts = np.ones(len(keys), dtype=bool)  # the first row of each key in sorted order
+    np.not_equal(sorted_keys[1:], sorted_keys[:-1], out=starts[1:])
+    group = np.cumsum(starts) - 1
+    inverse = np.empty_like(group)
+    inverse[order] = group
+    first = order[starts]
     if not np.array_equal(belief[first[inverse]], belief):
         every = np.arange(belief.shape[0])
         return every, every, np.ones(belief.shape[0])
-    return first, inverse, counts
+    return first, inverse, np.bincount(group)
 
 
 def _gather(terms, inverse, axis):
