@@ -154,12 +154,13 @@ def test_goal_summary_counts_seeds_reaching_goals_and_end_confusions():
         for g, v in enumerate(values)
     ]
     summary = summarise_goals(pd.DataFrame(rows), max_steps=20).set_index("goal")
-    assert summary["goal_index"].tolist() == list(range(9))
+    assert summary["goal_index"].tolist() == list(range(10))
     shares = {
         "at least 3 of 4": 0.5,  # seed 0
         "at least 4 of 4": 0.0,
         "at least 3 of 4 not held at start": 0.0,  # seed 0 has 2 goals not held at start
         "at least 4 of 4 not held at start": 0.0,
+        "every goal not held at start": 0.0,  # seed 0 missed goal 3, seed 1 goals 1-3
     }
     for goal, share in shares.items():
         assert summary.loc[goal, "success_rate"] == share
@@ -305,3 +306,22 @@ def test_plan_selection_pools_seeds_and_worlds_and_breaks_ties_to_the_first():
         ("rbf", "10"): False, ("rbf", "30"): True, ("string", "10"): True, ("string", "30"): False
     }  # fmt: skip
     assert plan_selection([], ["n_neighbors"]).empty
+
+
+def test_every_goal_not_held_at_start_counts_a_run_that_starts_inside_a_goal():
+    import pandas as pd
+
+    # seed 0 starts inside goal 0 and reaches the other 3; seed 1 misses its last goal
+    metrics = {"success": {0: [1, 1, 1, 1], 1: [1, 1, 1, 0]},
+               "held_at_start": {0: [1, 0, 0, 0], 1: [0, 0, 0, 0]}}  # fmt: skip
+    rows = [
+        {"method": "string", "rank": 5, "n_windows": 10, "seed": seed, "goal_index": g,
+         "goal": f"g{g}", "metric": metric, "value": v}
+        for metric, per_seed in metrics.items()
+        for seed, values in per_seed.items()
+        for g, v in enumerate(values)
+    ]  # fmt: skip
+    summary = summarise_goals(pd.DataFrame(rows), max_steps=20).set_index("goal")
+    assert summary.loc["every goal not held at start", "success_rate"] == 0.5  # seed 0
+    assert summary.loc["at least 4 of 4 not held at start", "success_rate"] == 0.0
+    assert summary.loc["at least 4 of 4", "success_rate"] == 0.5

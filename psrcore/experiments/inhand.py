@@ -320,7 +320,9 @@ def summarise_goals(tidy, max_steps, min_goals=3):
     Rows after the goals are shares of seeds whose closed-loop run reached at least
     ``min_goals``, and all, of the ``n`` goals: ``"at least {m} of {n}"`` counts every
     reached goal, ``"... not held at start"`` only goals that did not already hold when
-    they were commanded (a failed goal can leave the pen inside the next one). The last row,
+    they were commanded (a failed goal can leave the pen inside the next one), and
+    ``"every goal not held at start"`` whether each goal that did not hold when commanded was
+    reached (a run starting inside the first goal can reach at most 3 such goals). The last row,
     ``"end confusion past 60"``, has the ``end_confusion_rate``: per seed, the share of the
     closed loop's steps past +-60 deg whose read-out points the marker's other end, with a
     t interval over seeds.
@@ -347,6 +349,14 @@ def summarise_goals(tidy, max_steps, min_goals=3):
                 ).drop(columns=["reached", "n_goals"])
             )
             offset += 1
+    needed = merged.assign(value=1 - merged["held"]).groupby(point)["value"].sum()
+    every = new_successes.groupby(point)["value"].sum() == needed
+    n_goals = outcomes["goal_index"].nunique()
+    rows.append(
+        every.astype(int).rename("value").reset_index()
+        .assign(goal_index=n_goals + offset, goal="every goal not held at start")
+    )  # fmt: skip
+    offset += 1
     success = _summarise(pd.concat(rows, ignore_index=True), keys, "success_rate", proportion=True)
     reached = tidy[tidy["metric"] == "steps"].dropna(subset=["value"])
     steps = _summarise(reached, keys, "steps", bounds=(0, max_steps))
