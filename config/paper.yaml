@@ -67,6 +67,7 @@ inhand:
     uncertainty_threshold: 20.0
     transition_label_gap: 20.0
     policy_neighbors: 10
+    learn_transitions: false   # true: the closed loop's pushes join the pooled transitions
     discount: 0.9
     min_steps: 2
     max_steps: 10

@@ -37,9 +37,17 @@ def candidate_grid(tune):
 
 
 def parse_value(text):
-    """A candidate read back from CSV: a number where it parses as one, else the string."""
-    if isinstance(text, int | float | np.number) and not isinstance(text, bool):
+    """A candidate read back from CSV: a number or a bool where it parses as one, else the string.
+
+    Booleans come back as Python writes them (``True``, ``False``: CSV cells and Paramspace
+    wildcards) or as JSON (``true``, ``false``).
+    """
+    if isinstance(text, bool | np.bool_):
+        return bool(text)
+    if isinstance(text, int | float | np.number):
         return text.item() if isinstance(text, np.generic) else text
+    if str(text) in ("True", "False"):
+        return str(text) == "True"
     try:
         return json.loads(str(text))
     except ValueError:

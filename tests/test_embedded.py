@@ -148,3 +148,45 @@ def test_bad_input():
         BeliefSpace(n_neighbors=2, discount=1.0).embed(*_chain()).plan(lambda x: x > 3)
     with pytest.raises(RuntimeError, match="call plan"):
         BeliefSpace(n_neighbors=2).embed(*_chain()).policy([0, 0])
+
+
+@pytest.mark.parametrize("repeats", [1, 3])
+def test_experienced_self_loops_are_pooled_like_recorded_transitions(repeats):
+    # a RIGHT push at position 0 seen to leave the state where it was, `repeats` times: the
+    # twins at position 0 (each the other's neighbour) pool it beside the recorded RIGHT
+    # transition to position 1, V0 = gamma (V1 + m V0) / (1 + m)
+    gamma = 0.9
+    space = BeliefSpace(n_neighbors=2, discount=gamma, uncertainty_threshold=100.0)
+    space.embed(*_chain())
+    experience = [(0, RIGHT, 0)] * repeats
+    space.plan(lambda labels: labels >= 4, experience)
+    v1 = 100.0 * gamma**3
+    expected = gamma * v1 / (1 + repeats * (1 - gamma))
+    np.testing.assert_allclose(space.values_[:2], [expected, expected])
+    np.testing.assert_allclose(
+        space.values_[2:], 100.0 * gamma ** (4 - np.repeat(np.arange(1, 5), 2))
+    )
+    # a push no state here had recorded becomes available: LEFT at position 0 seen to reach 1
+    space.plan(lambda labels: labels >= 4, [(1, LEFT, 2)])
+    np.testing.assert_allclose(space.q_values_[0], [gamma * v1, gamma * v1])
+
+
+def test_experience_lends_only_within_the_label_gap():
+    space = BeliefSpace(n_neighbors=3, uncertainty_threshold=100.0, transition_label_gap=0.5)
+    space.embed(*_chain())
+    # a RIGHT push seen 5 times to take state 2 (position 1, the LEFT twin) back to state 0:
+    # lent to the position-1 twins only, not to the position-0 states that hold state 2 as
+    # a neighbour but whose labels differ by 1
+    space.plan(lambda labels: labels >= 4, [(2, RIGHT, 0)] * 5)
+    v, q = space.values_, space.q_values_
+    assert q[3, RIGHT] == pytest.approx(0.9 * (v[5] + 5 * v[0]) / 6)  # its own, and the 5
+    assert space._neighbors[0].tolist() == [0, 1, 2]  # state 0 holds state 2 ...
+    assert q[0, RIGHT] == pytest.approx(0.9 * v[3])  # ... and keeps its twin's transition
+
+
+def test_bad_experience():
+    space = BeliefSpace(n_neighbors=2).embed(*_chain())
+    with pytest.raises(ValueError, match="must index the 10 embedded states"):
+        space.plan(lambda labels: labels >= 4, [(10, RIGHT, 0)])
+    with pytest.raises(ValueError, match="below n_actions=2"):
+        space.plan(lambda labels: labels >= 4, [(0, 2, 0)])

@@ -22,6 +22,7 @@ from psrcore.experiments.inhand import (
     summarise_goals,
     training_prefix,
 )
+from psrcore.planning.embedded import BeliefSpace
 
 MODEL = {
     "rank": 3,
@@ -325,3 +326,16 @@ def test_every_goal_not_held_at_start_counts_a_run_that_starts_inside_a_goal():
     assert summary.loc["every goal not held at start", "success_rate"] == 0.5  # seed 0
     assert summary.loc["at least 4 of 4 not held at start", "success_rate"] == 0.0
     assert summary.loc["at least 4 of 4", "success_rate"] == 0.5
+
+
+def test_learning_closed_loop_replans_with_its_own_transitions(fitted):
+    pomdp, model, space = fitted
+    goals = (Goal("state 2", low=1.5), Goal("state 0", high=0.5))
+    learning = BeliefSpace(**{**SPACE, "learn_transitions": True}).embed(
+        space.states_, space.labels_, space.actions_, space.successors_
+    )
+    runs = [execute_goals(model, learning, POMDPWorld(pomdp, 3), goals, 15) for _ in range(2)]
+    pd_testing.assert_frame_equal(runs[0], runs[1])  # the experience is the run's own
+    learned = learning.q_values_.copy()
+    learning.plan(goals[-1])  # without the run's transitions
+    assert not np.array_equal(np.nan_to_num(learned), np.nan_to_num(learning.q_values_))

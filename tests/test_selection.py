@@ -109,6 +109,9 @@ def test_candidate_grid_and_value_parsing():
     assert candidate_grid({}) == [{}]
     assert candidate_grid({"a": [1, 2], "b": ["x"]}) == [{"a": 1, "b": "x"}, {"a": 2, "b": "x"}]
     assert [parse_value(v) for v in ("1e-06", "2.5", "10", "median")] == [1e-6, 2.5, 10, "median"]
+    parsed = [parse_value(v) for v in ("True", "False", "true", False, np.True_)]
+    assert parsed == [True, False, True, False, True]
+    assert all(isinstance(v, bool) for v in parsed)
     assert point_values({"seed": np.int64(3), "w": "1e-06"}) == {"seed": 3, "w": 1e-6}
 
 

@@ -110,6 +110,7 @@ TINY = {
             "uncertainty_threshold": 20.0,
             "transition_label_gap": 20.0,
             "policy_neighbors": 4,
+            "learn_transitions": False,
             "discount": 0.9,
             "min_steps": 2,
             "max_steps": 5,

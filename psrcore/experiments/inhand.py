@@ -66,6 +66,9 @@ DECLARATION = Experiment(
         Tunable("policy_neighbors", "space", "an integer >= 1", is_positive_integer),
         Tunable("transition_label_gap", "space", "a number > 0 (degrees)", is_positive_number),
         Tunable("uncertainty_threshold", "space", "a number > 0 (degrees)", is_positive_number),
+        Tunable(
+            "learn_transitions", "space", "true or false", lambda value: value in (True, False)
+        ),
     ),
     plan_metric=Metric("new_goal_success_rate", "scores.csv", lower_is_better=False),
     plan_keys=("method", "rank", "n_windows"),
@@ -212,9 +215,12 @@ def execute_goals(
 
     The state is filtered through every action and observation, and the next action is
     ``policy(b)`` (default: ``space.policy``, the greedy one of the embedded states near
-    b; see :func:`closed_loop_policy`). Returns one row per step (goal, step, action,
-    informative, label, embedded_label, reached, restarted, held_at_start) so figures can
-    draw the executions: ``informative`` says the push was taken for information
+    b; see :func:`closed_loop_policy`). With ``space.learn_transitions`` each push, as the
+    nearest embedded states before and after it, joins the pooled transitions of the run
+    and the goal is re-planned (:meth:`~psrcore.planning.embedded.BeliefSpace.plan`).
+    Returns one row per step (goal, step, action, informative, label, embedded_label,
+    reached, restarted, held_at_start) so figures can draw the executions:
+    ``informative`` says the push was taken for information
     (:class:`~psrcore.planning.informative.InformativePolicy`), ``embedded_label`` is the
     label of the embedded state nearest to the state filtered after the step.
     ``held_at_start`` says whether the goal already held when it was commanded: by the last
@@ -223,21 +229,26 @@ def execute_goals(
     each action (steps a goal does not need are counted when it is reached).
     """
     policy = space.policy if policy is None else policy
-    b, rows = model.initial_state(), []
+    b, rows, experience = model.initial_state(), [], []
     total = len(goals) * max_steps
     label = initial_label
     for goal_index, goal in enumerate(goals):
         held = label is not None and bool(goal(label))
-        space.plan(goal)
+        space.plan(goal, experience)
         for step in range(1, max_steps + 1):
             action = policy(b)
             informative = bool(getattr(policy, "last_informative_", False))
             observation, label = world.step(action)
+            before = space.nearest(b)
             b, restarted = model.update(
                 b, action, observation, on_invalid="restart", return_restart=True
             )
             reached = bool(goal(label))
-            embedded = float(space.labels_[space.nearest(b)])
+            after = space.nearest(b)
+            embedded = float(space.labels_[after])
+            if space.learn_transitions:  # the push joins the pooled transitions, re-plan
+                experience.append((before, action, after))
+                space.plan(goal, experience)
             rows.append(
                 (goal_index, goal.name, step, action, informative, float(label), embedded,
                  reached, restarted, held)

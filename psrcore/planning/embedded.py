@@ -16,9 +16,12 @@ threshold. Value iteration with discount gamma gives
 ``V(i) = max_a Q(i, a)``; goal states are terminal (``V = R``). The greedy
 policy acts from the embedded state nearest to the current filtered state.
 
-Two options go beyond the paper (defaults keep its rules): ``transition_label_gap``
-lets only neighbours of similar label lend their transitions, and ``policy_neighbors``
-averages Q over several embedded states near the filtered state.
+Three options go beyond the paper (defaults keep its rules): ``transition_label_gap``
+lets only neighbours of similar label lend their transitions, ``policy_neighbors``
+averages Q over several embedded states near the filtered state, and
+``learn_transitions`` lets the closed loop's own transitions (nearest embedded state before
+and after each push) join the pooled ones, so a push that leaves the state where it was
+loses value as it is repeated (:meth:`plan`'s ``experience``).
 """
 
 import logging
@@ -57,6 +60,9 @@ class BeliefSpace:
     policy_neighbors : int, default=1
         Embedded states near the filtered state whose Q the greedy policy averages; 1 is
         the paper's nearest state.
+    learn_transitions : bool, default=False
+        Whether a closed loop passes its own transitions to :meth:`plan` as ``experience``
+        (read by :func:`psrcore.experiments.inhand.execute_goals`); False is the paper's.
     tolerance : float, default=1e-6
         Value iteration stops when no value changes by more than this.
     max_iterations : int, default=1000
@@ -86,6 +92,7 @@ class BeliefSpace:
         max_steps=10,
         transition_label_gap=None,
         policy_neighbors=1,
+        learn_transitions=False,
         tolerance=1e-6,
         max_iterations=1000,
     ):
@@ -98,6 +105,7 @@ class BeliefSpace:
         self.max_steps = max_steps
         self.transition_label_gap = transition_label_gap
         self.policy_neighbors = policy_neighbors
+        self.learn_transitions = learn_transitions
         self.tolerance = tolerance
         self.max_iterations = max_iterations
 
@@ -218,23 +226,34 @@ class BeliefSpace:
         reward[is_goal] = self.goal_reward
         return reward, is_goal
 
-    def plan(self, goal):
-        """Value iteration for the goal predicate on labels; fills values_ and q_values_."""
+    def plan(self, goal, experience=None):
+        """Value iteration for the goal predicate on labels; fills values_ and q_values_.
+
+        ``experience`` (m, 3) holds observed transitions ``(state, action, next state)`` as
+        embedded-state indices; each one is pooled like a recorded transition of ``state``,
+        by every state whose neighbourhood holds it (and, with ``transition_label_gap``,
+        whose label is close enough). Repeated rows count as often as they occur.
+        """
         if not 0 <= self.discount < 1:
             raise ValueError(f"discount={self.discount} must be in [0, 1)")
         reward, terminal = self.rewards(goal)
+        n_states, n_actions = len(reward), self.n_actions_
         # pooled transitions: successors of the neighbours that took each action
         neighbour_actions = self.actions_[self._neighbors]  # (n, k)
         if self.transition_label_gap is not None:
-            lends = self._label_gaps <= self.transition_label_gap
-            neighbour_actions = np.where(lends, neighbour_actions, -1)
+            neighbour_actions = np.where(self._lends(), neighbour_actions, -1)
         neighbour_next = self.successors_[self._neighbors]  # (n, k)
-        masks = neighbour_actions[None] == np.arange(self.n_actions_)[:, None, None]  # (A, n, k)
-        counts = masks.sum(axis=2)  # (A, n)
+        masks = neighbour_actions[None] == np.arange(n_actions)[:, None, None]  # (A, n, k)
+        bins, lent_next = self._experience_samples(experience)
+        counts = masks.sum(axis=2) + np.bincount(bins, minlength=n_actions * n_states).reshape(
+            n_actions, n_states
+        )  # (A, n)
         available = counts > 0
         values = reward.copy()
         for _ in range(self.max_iterations):
-            expected = (masks * values[neighbour_next]).sum(axis=2) / np.maximum(counts, 1)
+            lent = np.bincount(bins, values[lent_next], minlength=n_actions * n_states)
+            pooled = (masks * values[neighbour_next]).sum(axis=2) + lent.reshape(counts.shape)
+            expected = pooled / np.maximum(counts, 1)
             q = np.where(available, reward + self.discount * expected, -np.inf)
             best = q.max(axis=0)
             new_values = np.where(terminal | ~available.any(axis=0), reward, best)
@@ -244,6 +263,34 @@ class BeliefSpace:
                 break
         self.values_, self.q_values_ = values, q.T
         return self
+
+    def _lends(self):
+        """(n, k): whether each neighbour's label is close enough to lend its transitions."""
+        if self.transition_label_gap is None:
+            return np.ones(self._neighbors.shape, dtype=bool)
+        return self._label_gaps <= self.transition_label_gap
+
+    def _experience_samples(self, experience):
+        """Flat (action, state) bins and next states of every state each transition lends to."""
+        if experience is None or len(experience) == 0:
+            return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+        experience = np.asarray(experience, dtype=int).reshape(-1, 3)
+        n_states = len(self.states_)
+        if experience.min() < 0 or (experience[:, [0, 2]] >= n_states).any():
+            raise ValueError(f"experience must index the {n_states} embedded states")
+        if (experience[:, 1] >= self.n_actions_).any():
+            raise ValueError(f"experience actions must be below n_actions={self.n_actions_}")
+        # (m, n, k) would be large: match each transition's state in the (n, k) neighbour table
+        owners, slots = np.nonzero(self._lends())
+        members = self._neighbors[owners, slots]
+        order = np.argsort(members, kind="stable")
+        starts = np.searchsorted(members[order], np.arange(n_states + 1))
+        first, last = starts[experience[:, 0]], starts[experience[:, 0] + 1]
+        sizes = last - first
+        offsets = np.repeat(first - np.cumsum(sizes) + sizes, sizes) + np.arange(sizes.sum())
+        lenders = owners[order][offsets]
+        actions = np.repeat(experience[:, 1], sizes)
+        return actions * n_states + lenders, np.repeat(experience[:, 2], sizes)
 
     def nearest(self, b):
         """Index of the embedded state closest to the PSR state ``b`` (rank,).

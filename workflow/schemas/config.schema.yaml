@@ -294,8 +294,8 @@ properties:
       space:
         type: object
         additionalProperties: false
-        # n_neighbors, uncertainty_threshold, transition_label_gap and policy_neighbors may
-        # be tuned in plan_tune instead (checked by the workflow)
+        # n_neighbors, uncertainty_threshold, transition_label_gap, policy_neighbors and
+        # learn_transitions may be tuned in plan_tune instead (checked by the workflow)
         required: [discount, min_steps, max_steps]
         properties:
           n_neighbors: {$ref: "#/$defs/positive_int"}
@@ -305,6 +305,7 @@ properties:
               - {type: "null"}
               - {type: number, exclusiveMinimum: 0}
           policy_neighbors: {$ref: "#/$defs/positive_int"}
+          learn_transitions: {type: boolean}
           discount: {type: number, minimum: 0, exclusiveMaximum: 1}
           min_steps: {$ref: "#/$defs/positive_int"}
           max_steps: {$ref: "#/$defs/positive_int"}
