@@ -126,10 +126,12 @@ def test_plan_settings_are_chosen_by_validation_closed_loops(tiny_run):
     rates = scores[scores["metric"] == "new_goal_success_rate"]["value"].dropna()
     assert rates.between(0, 1).all()
     assert set(scores["world"]) == set(range(TINY["inhand"]["data"]["validation_loops"]))
-    chosen = selection[selection["chosen"]].set_index("method")["n_neighbors"]
+    chosen = selection[selection["chosen"]].set_index("method")
     goals = pd.read_csv(tables / "inhand_goals.csv")
     for method, rows in goals.groupby("method"):
-        assert set(rows["n_neighbors"]) == {chosen[method]}  # every variant and policy
+        for name in TINY["inhand"]["plan_tune"]:  # every variant and policy
+            assert set(rows[name]) == {chosen.loc[method, name]}, name
+    assert goals["learn_transitions"].dtype == bool  # read back as booleans, not strings
 
 
 def test_test_split_never_reaches_selection(tiny_run, tmp_path):
