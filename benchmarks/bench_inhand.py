@@ -26,10 +26,8 @@ from psrcore.experiments.inhand import (
     PAPER_GOALS,
     closed_loop_policy,
     execute_goals,
-    fit_model_and_space,
-    point_settings,
+    fit_point,
     read_point_chosen,
-    training_prefix,
 )
 from psrcore.utils import limit_blas_threads, save_json
 
@@ -74,13 +72,6 @@ class _TimedWorld:
         self.seconds += time.perf_counter() - start
         self.steps += 1
         return result
-
-
-def fit_point(trace, point, model, space, chosen):
-    """The TPSR and populated B-space of ``point`` (as rule inhand_point fits them)."""
-    model_params, space_params = point_settings(point, model, space, chosen)
-    train = training_prefix(trace, point["n_windows"], model_params["window"])
-    return fit_model_and_space(train, model_params, space_params)
 
 
 def bench_closed_loop(params, fitted, embedded, max_steps, policy):

@@ -67,7 +67,7 @@ DECLARATION = Experiment(
         Tunable("transition_label_gap", "space", "a number > 0 (degrees)", is_positive_number),
         Tunable("uncertainty_threshold", "space", "a number > 0 (degrees)", is_positive_number),
         Tunable(
-            "learn_transitions", "space", "true or false", lambda value: value in (True, False)
+            "learn_transitions", "space", "true or false", lambda value: isinstance(value, bool)
         ),
     ),
     plan_metric=Metric("new_goal_success_rate", "scores.csv", lower_is_better=False),
@@ -144,6 +144,14 @@ def fit_model_and_space(train, model_params, space_params):
     space = BeliefSpace(**space_params).populate(model, train)
     _LOG.info("TPSR rank %d, %d embedded states", model.rank_, len(space.states_))
     return model, space
+
+
+def fit_point(trace, point, model, space, chosen=None):
+    """The TPSR and populated B-space of a sweep point (:func:`point_settings`), fitted on
+    the first ``point["n_windows"]`` windows of ``trace``."""
+    model_params, space_params = point_settings(point, model, space, chosen)
+    train = training_prefix(trace, point["n_windows"], model_params["window"])
+    return fit_model_and_space(train, model_params, space_params)
 
 
 def filtering_table(model, space, tests):
@@ -230,6 +238,7 @@ def execute_goals(
     """
     policy = space.policy if policy is None else policy
     b, rows, experience = model.initial_state(), [], []
+    nearest = space.nearest(b)
     total = len(goals) * max_steps
     label = initial_label
     for goal_index, goal in enumerate(goals):
@@ -239,15 +248,14 @@ def execute_goals(
             action = policy(b)
             informative = bool(getattr(policy, "last_informative_", False))
             observation, label = world.step(action)
-            before = space.nearest(b)
             b, restarted = model.update(
                 b, action, observation, on_invalid="restart", return_restart=True
             )
             reached = bool(goal(label))
-            after = space.nearest(b)
-            embedded = float(space.labels_[after])
+            before, nearest = nearest, space.nearest(b)
+            embedded = float(space.labels_[nearest])
             if space.learn_transitions:  # the push joins the pooled transitions, re-plan
-                experience.append((before, action, after))
+                experience.append((before, action, nearest))
                 space.plan(goal, experience)
             rows.append(
                 (goal_index, goal.name, step, action, informative, float(label), embedded,
@@ -448,9 +456,7 @@ def run_validation(trace, validation, point, model, space):
     Returns the tidy filtering rows (:func:`filtering_rows`) of the candidate; the
     ``selection_metric`` of :data:`DECLARATION` is read from them.
     """
-    model_params, space_params = point_settings(point, model, space)
-    train = training_prefix(trace, point["n_windows"], model_params["window"])
-    fitted, embedded = fit_model_and_space(train, model_params, space_params)
+    fitted, embedded = fit_point(trace, point, model, space)
     return filtering_rows(filtering_table(fitted, embedded, validation), point)
 
 
@@ -466,9 +472,7 @@ def run_plan_validation(
     tidy rows per world: ``new_goal_success_rate``, the share of the goals not held when
     commanded that were reached (NaN if every goal held), and ``pushes``.
     """
-    model_params, space_params = point_settings(point, model, space, {**chosen, **_plan(point)})
-    train = training_prefix(trace, point["n_windows"], model_params["window"])
-    fitted, embedded = fit_model_and_space(train, model_params, space_params)
+    fitted, embedded = fit_point(trace, point, model, space, {**chosen, **_plan(point)})
     rows = []
     for index in range(n_worlds):
         world = make_world(index)
@@ -525,14 +529,11 @@ def run_point(
     values used (after the point's variant) as columns.
     """
     model_params, space_params = point_settings(point, model, space, chosen)
-    used = {
-        t.name: paper_or(model_params.get(t.name, space_params.get(t.name)))
-        for t in (*DECLARATION.tunables, *DECLARATION.plan_tunables)
-        if t in DECLARATION.tunables or t.name in chosen
-    }
+    shown = [t.name for t in DECLARATION.tunables]
+    shown += [t.name for t in DECLARATION.plan_tunables if t.name in chosen]
+    used = {name: paper_or(model_params.get(name, space_params.get(name))) for name in shown}
     labelled = {**point, **used}
-    train = training_prefix(trace, point["n_windows"], model_params["window"])
-    fitted, embedded = fit_model_and_space(train, model_params, space_params)
+    fitted, embedded = fit_point(trace, point, model, space, chosen)
     steps = filtering_table(fitted, embedded, tests)
     goals, executions = [], []
     for name in policies:

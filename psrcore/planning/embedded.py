@@ -213,6 +213,15 @@ class BeliefSpace:
         differences = label_rows[self._neighbors] - label_rows[:, None, :]
         self._label_gaps = np.linalg.norm(differences, axis=2)  # (n, k)
         self.spread_ = self._label_gaps.mean(axis=1)  # r(b)
+        # whether each neighbour's label is close enough to lend its transitions (n, k), and
+        # the inverse table: the states each state lends to, grouped by the lending state
+        gap = np.inf if self.transition_label_gap is None else self.transition_label_gap
+        self._lends = self._label_gaps <= gap
+        owners, slots = np.nonzero(self._lends)
+        members = self._neighbors[owners, slots]
+        order = np.argsort(members, kind="stable")
+        self._lenders = owners[order]
+        self._lender_starts = np.searchsorted(members[order], np.arange(n_states + 1))
         return self
 
     # ------------------------------------------------------------ planning
@@ -239,9 +248,7 @@ class BeliefSpace:
         reward, terminal = self.rewards(goal)
         n_states, n_actions = len(reward), self.n_actions_
         # pooled transitions: successors of the neighbours that took each action
-        neighbour_actions = self.actions_[self._neighbors]  # (n, k)
-        if self.transition_label_gap is not None:
-            neighbour_actions = np.where(self._lends(), neighbour_actions, -1)
+        neighbour_actions = np.where(self._lends, self.actions_[self._neighbors], -1)  # (n, k)
         neighbour_next = self.successors_[self._neighbors]  # (n, k)
         masks = neighbour_actions[None] == np.arange(n_actions)[:, None, None]  # (A, n, k)
         bins, lent_next = self._experience_samples(experience)
@@ -264,12 +271,6 @@ class BeliefSpace:
         self.values_, self.q_values_ = values, q.T
         return self
 
-    def _lends(self):
-        """(n, k): whether each neighbour's label is close enough to lend its transitions."""
-        if self.transition_label_gap is None:
-            return np.ones(self._neighbors.shape, dtype=bool)
-        return self._label_gaps <= self.transition_label_gap
-
     def _experience_samples(self, experience):
         """Flat (action, state) bins and next states of every state each transition lends to."""
         if experience is None or len(experience) == 0:
@@ -280,15 +281,11 @@ class BeliefSpace:
             raise ValueError(f"experience must index the {n_states} embedded states")
         if (experience[:, 1] >= self.n_actions_).any():
             raise ValueError(f"experience actions must be below n_actions={self.n_actions_}")
-        # (m, n, k) would be large: match each transition's state in the (n, k) neighbour table
-        owners, slots = np.nonzero(self._lends())
-        members = self._neighbors[owners, slots]
-        order = np.argsort(members, kind="stable")
-        starts = np.searchsorted(members[order], np.arange(n_states + 1))
-        first, last = starts[experience[:, 0]], starts[experience[:, 0] + 1]
-        sizes = last - first
+        # (m, n, k) would be large: each transition's lenders are a slice of the inverse table
+        first = self._lender_starts[experience[:, 0]]
+        sizes = self._lender_starts[experience[:, 0] + 1] - first
         offsets = np.repeat(first - np.cumsum(sizes) + sizes, sizes) + np.arange(sizes.sum())
-        lenders = owners[order][offsets]
+        lenders = self._lenders[offsets]
         actions = np.repeat(experience[:, 1], sizes)
         return actions * n_states + lenders, np.repeat(experience[:, 2], sizes)
 
