@@ -326,7 +326,9 @@ class InHandWorld:
     Actions ``0, 1, 2`` push downwards at the tilts ``tilt_angles_deg[0..2]`` and turn the
     marker to larger angles (counter-clockwise seen from -y); actions ``3, 4, 5`` push upwards
     and turn it back (the paper's actions 1-3 and 4-6). Before each action the gripper is placed
-    kinematically at its start pose with the marker's pose in the hand kept (drake.md).
+    kinematically at its start pose with the marker's pose in the hand kept (drake.md), and by
+    default it carries the marker kinematically wherever it cannot touch the table
+    (``InHandParams.kinematic_carry``).
 
     Parameters
     ----------
@@ -569,17 +571,24 @@ class InHandWorld:
         far above the table top; upwards its highest point that far below the table bottom.
         """
         dims, params = self._dimensions, self.params
-        s = np.linspace(-dims.marker_length / 2, dims.marker_length / 2, _AXIS_SAMPLES)
-        p_GA = X_GM.translation()[:, None] + np.outer(X_GM.rotation().matrix()[:, 2], s)
-        R_WG = RotationMatrix.MakeYRotation(-tilt)  # the tilt joint turns about -y
-        p_WA = R_WG.matrix() @ p_GA + [[dims.table_edge_x - params.edge_clearance], [0], [0]]
-        beyond_edge = p_WA[0] >= dims.table_edge_x - dims.marker_radius
+        p_WA, beyond_edge = self._marker_axis_beyond_edge(X_GM, tilt)
         clearance = params.approach_clearance + dims.marker_radius
         if direction < 0:
             lowest = p_WA[2, beyond_edge].min() if beyond_edge.any() else 0.0
             return dims.table_top_z + clearance - lowest
         highest = p_WA[2, beyond_edge].max() if beyond_edge.any() else 0.0
         return dims.table_bottom_z - clearance - highest
+
+    def _marker_axis_beyond_edge(self, X_GM, tilt):
+        """Points along the marker axis in W with the gripper at ``tilt``, shape (3, n), and
+        which of them lie within a marker radius of the table edge or beyond it (the only
+        points a vertical push can bring onto the table)."""
+        dims, params = self._dimensions, self.params
+        s = np.linspace(-dims.marker_length / 2, dims.marker_length / 2, _AXIS_SAMPLES)
+        p_GA = X_GM.translation()[:, None] + np.outer(X_GM.rotation().matrix()[:, 2], s)
+        R_WG = RotationMatrix.MakeYRotation(-tilt)  # the tilt joint turns about -y
+        p_WA = R_WG.matrix() @ p_GA + [[dims.table_edge_x - params.edge_clearance], [0], [0]]
+        return p_WA, p_WA[0] >= dims.table_edge_x - dims.marker_radius
 
     # ------------------------------------------------------------------- control
     def _command(self, lift_velocity):
@@ -605,30 +614,54 @@ class InHandWorld:
         X_GM = self._X_GM()
         self._place_gripper(X_GM, self._start_height(X_GM, tilt, direction), tilt)
         self._hold(self.params.settle_time)
-        self._push(direction)
+        self._push(direction, tilt)
 
-    def _push(self, direction):
-        """Move until contact, ``overshoot`` further, dwell, return, settle (Sec. IV-A)."""
+    def _push(self, direction, tilt):
+        """Move until contact, ``overshoot`` further, dwell, return, settle (Sec. IV-A).
+
+        With ``params.kinematic_carry`` the gripper carries the marker kinematically wherever
+        it cannot touch the table: the return is simulated only while the marker touches the
+        table and ends in a re-placement at the start height (:meth:`_place_gripper`, the
+        marker's pose in the hand kept), and a push with no part of the marker beyond the edge
+        is not simulated at all.
+        """
         params = self.params
         lift_start = self._set_point[1]
-        touched = self._drive_lift(lift_start + direction * params.max_stroke, stop_on_contact=True)
+        can_reach = self._marker_axis_beyond_edge(self._X_GM(), tilt)[1].any()
+        touched = False
+        if can_reach or not params.kinematic_carry:
+            touched = self._drive_lift(lift_start + direction * params.max_stroke, self._touching)
         if touched:
             lift_at_contact = self._joints["lift"].get_translation(self._plant_context)
-            self._drive_lift(lift_at_contact + direction * params.overshoot, stop_on_contact=False)
+            self._drive_lift(lift_at_contact + direction * params.overshoot)
             self._hold(params.dwell_time)
-        self._drive_lift(lift_start, stop_on_contact=False)
+        if not params.kinematic_carry:
+            self._drive_lift(lift_start)
+        elif self._drive_lift(lift_start, self._released):
+            self._place_gripper(self._X_GM(), lift_start, tilt)
         self._hold(params.settle_time)
 
-    def _drive_lift(self, target, stop_on_contact):
-        """Ramp the lift set point to ``target`` at ``push_speed``; True if contact stopped it."""
+    def _touching(self):
+        return self._table_contact_force() > self.params.contact_force_threshold
+
+    def _released(self):
+        return self._table_contact_force() == 0.0
+
+    def _drive_lift(self, target, until=None):
+        """Ramp the lift set point to ``target`` at ``push_speed``; True if ``until()`` stopped it.
+
+        ``until`` is checked before the ramp and after each ``control_period``.
+        """
         params = self.params
         increment = params.push_speed * params.control_period
+        if until is not None and until():
+            return True
         while abs(target - self._set_point[1]) > 1e-9:
             change = np.clip(target - self._set_point[1], -increment, increment)
             self._set_point[1] += change
             self._command(change / params.control_period)
             self._advance(params.control_period)
-            if stop_on_contact and self._table_contact_force() > params.contact_force_threshold:
+            if until is not None and until():
                 return True
         return False
 

@@ -57,6 +57,30 @@ def test_marker_is_held_by_friction_without_edge_contact(world):
         assert abs(_angle_change(settled, world.marker_angle_deg())) < 0.5
 
 
+@pytest.mark.parametrize(("angle", "action"), [(45.0, 0), (0.0, 4), (-45.0, 5)])
+def test_kinematic_carry_matches_simulating_every_motion(angle, action):
+    # the return once the marker is off the table is a kinematic re-placement; pushes from
+    # the marker level in the world (as above) touch the table
+    turns, forces = [], []
+    for carry in (False, True):
+        world = InHandWorld(InHandParams(seed=1, kinematic_carry=carry, **FAST))
+        world.reset(angle)
+        world.step(action)
+        turns.append(_angle_change(angle, world.marker_angle_deg()))
+        forces.append(world.pad_normal_forces())
+    assert abs(turns[0]) > 3.0  # the push turned the marker
+    assert abs(turns[1] - turns[0]) < 0.2
+    np.testing.assert_allclose(forces[1], forces[0], rtol=0.02)
+
+
+def test_a_push_that_cannot_reach_the_table_is_not_simulated(world):
+    # pointing straight up at tilt 0 no part of the marker is beyond the edge
+    world.reset(90.0)
+    start = world.plant_context.get_time()
+    world.step(1)
+    assert world.plant_context.get_time() - start == pytest.approx(2 * world.params.settle_time)
+
+
 def test_labels_are_the_angle_plus_small_noise(world):
     world.reset(10.0)
     errors = []
@@ -172,6 +196,7 @@ def test_haptic_features_do_not_disambiguate_the_marker_angle(episodes, angle):
         ("min_grip_fraction", 1.5),
         ("label_noise_deg", -0.1),
         ("palm_stop_deg", 200.0),
+        ("kinematic_carry", 1),
         ("initial_angle_range_deg", (-100.0, 90.0)),
     ],
 )

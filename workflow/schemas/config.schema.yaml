@@ -226,8 +226,8 @@ properties:
           enum: [plant, time_step, gains, contact, squeeze_force, push_effort_limit,
                 push_speed, approach_clearance, overshoot, max_stroke,
                 contact_force_threshold, dwell_time, settle_time,
-                initial_settle_time, control_period, tilt_angles_deg, edge_clearance,
-                grasp_offset, initial_gap, neutral_height, taxel_grid_shape,
+                initial_settle_time, kinematic_carry, control_period, tilt_angles_deg,
+                edge_clearance, grasp_offset, initial_gap, neutral_height, taxel_grid_shape,
                 label_noise_deg, initial_angle_range_deg, palm_stop_deg, max_penetration,
                 min_grip_fraction]
         properties:
