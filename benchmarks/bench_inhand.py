@@ -1,8 +1,11 @@
 """Benchmark of the Drake in-hand world (paper 000, Sec. IV-A): wall seconds per action.
 
-Builds one world with the default parameters, then times ``n_actions`` random push actions
-(each: kinematic placement, push until contact plus overshoot, return, settle, taxel
-read-out) on one core. Target: <= 1 s per action.
+Builds one world per setting, the default parameters and ``REFERENCE_SETTING`` (every motion
+simulated, ``kinematic_carry=False``: the world before the kinematic carry), then times the same
+``n_actions`` random push actions (each: kinematic placement, push until contact plus
+overshoot, return, settle, taxel read-out) on one core, alternating the worlds action by action
+so that a shared machine's load falls on both alike; ``speedup_over_reference`` is their ratio
+of mean seconds per action. Target: <= 1 s per action.
 
 With ``--train`` (the pipeline's exploration chunks), ``--selection`` and
 ``--plan-selection`` (both stages' choices), it also times the
@@ -20,7 +23,7 @@ import time
 
 import numpy as np
 
-from envs_drake.inhand import InHandParams, InHandWorld
+from envs_drake.inhand import N_ACTIONS, InHandParams, InHandWorld
 from psrcore.data import load_trajectories
 from psrcore.experiments.inhand import (
     PAPER_GOALS,
@@ -32,32 +35,56 @@ from psrcore.experiments.inhand import (
 from psrcore.utils import limit_blas_threads, save_json
 
 TARGET_SECONDS_PER_ACTION = 1.0
+REFERENCE_SETTING = {"kinematic_carry": False}
 
 
-def bench_actions(params, n_actions):
-    """Return timings of ``n_actions`` random actions from a fresh world."""
-    start = time.perf_counter()
-    world = InHandWorld(params)
-    build_seconds = time.perf_counter() - start
-    actions = world.rng.integers(world.n_actions, size=n_actions)
-    simulated_start = world.plant_context.get_time()
-    start = time.perf_counter()
-    for action in actions:
-        world.step(int(action))
-    wall = time.perf_counter() - start
-    simulated = world.plant_context.get_time() - simulated_start
-    seconds_per_action = wall / n_actions
-    return {
-        "n_actions": n_actions,
-        "time_step_s": params.time_step,
-        "build_and_reset_s": build_seconds,
-        "seconds_per_action": seconds_per_action,
-        "simulated_seconds_per_action": simulated / n_actions,
-        "real_time_factor": simulated / wall,
-        "target_seconds_per_action": TARGET_SECONDS_PER_ACTION,
-        "meets_target": seconds_per_action <= TARGET_SECONDS_PER_ACTION,
-        "actions_histogram": np.bincount(actions, minlength=world.n_actions).tolist(),
-    }
+def bench_actions(settings, seed, n_actions):
+    """Time the same ``n_actions`` random actions in a fresh world per setting, interleaved.
+
+    Parameters
+    ----------
+    settings : mapping of str to dict
+        Overrides of ``InHandParams(seed=seed)`` per setting.
+    seed : int
+    n_actions : int
+
+    Returns
+    -------
+    dict of str to dict
+        Per setting the wall and simulated seconds per action (mean and median).
+    """
+    worlds, build_seconds = {}, {}
+    for name, overrides in settings.items():
+        start = time.perf_counter()
+        worlds[name] = InHandWorld(InHandParams(seed=seed, **overrides))
+        build_seconds[name] = time.perf_counter() - start
+    actions = np.random.default_rng(seed).integers(N_ACTIONS, size=n_actions)
+    simulated_start = {name: world.plant_context.get_time() for name, world in worlds.items()}
+    walls = {name: np.empty(n_actions) for name in worlds}
+    for index, action in enumerate(actions):
+        for name, world in worlds.items():
+            start = time.perf_counter()
+            world.step(int(action))
+            walls[name][index] = time.perf_counter() - start
+    timings = {}
+    for name, world in worlds.items():
+        wall = float(walls[name].sum())
+        simulated = world.plant_context.get_time() - simulated_start[name]
+        seconds_per_action = wall / n_actions
+        timings[name] = {
+            "params": settings[name],
+            "n_actions": n_actions,
+            "time_step_s": world.params.time_step,
+            "build_and_reset_s": build_seconds[name],
+            "seconds_per_action": seconds_per_action,
+            "median_seconds_per_action": float(np.median(walls[name])),
+            "simulated_seconds_per_action": simulated / n_actions,
+            "real_time_factor": simulated / wall,
+            "target_seconds_per_action": TARGET_SECONDS_PER_ACTION,
+            "meets_target": seconds_per_action <= TARGET_SECONDS_PER_ACTION,
+            "actions_histogram": np.bincount(actions, minlength=N_ACTIONS).tolist(),
+        }
+    return timings
 
 
 class _TimedWorld:
@@ -113,7 +140,15 @@ def main():
     args = parser.parse_args()
     params = InHandParams(seed=args.seed)
     with limit_blas_threads(1):
-        result = bench_actions(params, args.n_actions)
+        timings = bench_actions(
+            {"default": {}, "reference": REFERENCE_SETTING}, args.seed, args.n_actions
+        )
+        result = {
+            **timings["default"],
+            "reference": timings["reference"],
+            "speedup_over_reference": timings["reference"]["seconds_per_action"]
+            / timings["default"]["seconds_per_action"],
+        }
         if args.train:
             trace = [t for path in args.train for t in load_trajectories(path)]
             point = {**args.point, "variant": "selected"}
@@ -126,7 +161,11 @@ def main():
                 for policy in args.policies
             }
     save_json(args.output, result)
-    print(f"{result['seconds_per_action']:.3f} s per action (target <= 1 s)")
+    print(
+        f"{result['seconds_per_action']:.3f} s per action (target <= 1 s); reference"
+        f" {REFERENCE_SETTING}: {result['reference']['seconds_per_action']:.3f} s,"
+        f" {result['speedup_over_reference']:.2f}x"
+    )
     for policy, loop in result.get("closed_loop", {}).items():
         print(f"closed loop {policy}: {loop['seconds_per_push']:.3f} s per push "
               f"({loop['planning_seconds_per_push'] * 1000:.1f} ms planning)")  # fmt: skip
