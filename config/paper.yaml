@@ -37,7 +37,7 @@ inhand:
     episodes_per_chunk: 8
     actions_per_episode: 30
     validation_sequences: 24
-    validation_loops: 2     # closed loops per plan candidate; world i: validation_seed + 10000 + i
+    validation_loops: 4     # closed loops per plan candidate; world i: validation_seed + 10000 + i
     test_sequences: 24
     test_actions: 30
   features: [rbf, string]
@@ -63,11 +63,11 @@ inhand:
   # per (features, rank, n_windows) over the seeds; the paper leaves N(b)'s size open
   plan_tune:
     n_neighbors: [10, 30]
+    learn_transitions: [false, true]   # true: the closed loop's pushes join the pooled transitions
   space:
     uncertainty_threshold: 20.0
     transition_label_gap: 20.0
     policy_neighbors: 10
-    learn_transitions: false   # true: the closed loop's pushes join the pooled transitions
     discount: 0.9
     min_steps: 2
     max_steps: 10

@@ -131,6 +131,7 @@ def test_plan_settings_are_chosen_by_validation_closed_loops(tiny_run):
     for method, rows in goals.groupby("method"):
         for name in TINY["inhand"]["plan_tune"]:  # every variant and policy
             assert set(rows[name]) == {chosen.loc[method, name]}, name
+    assert goals["learn_transitions"].dtype == bool  # read back as booleans, not strings
 
 
 def test_test_split_never_reaches_selection(tiny_run, tmp_path):

@@ -105,12 +105,11 @@ TINY = {
         "tune": {"observation_bandwidth": [2.5, "median"]},
         "paper_rules": ["observation_bandwidth"],
         "policies": ["averaged", "paper", "informative"],
-        "plan_tune": {"n_neighbors": [3, 4]},
+        "plan_tune": {"n_neighbors": [3, 4], "learn_transitions": [False, True]},
         "space": {
             "uncertainty_threshold": 20.0,
             "transition_label_gap": 20.0,
             "policy_neighbors": 4,
-            "learn_transitions": False,
             "discount": 0.9,
             "min_steps": 2,
             "max_steps": 5,
