@@ -161,10 +161,12 @@ wam:
 compare:
   worlds: [tiger, float-reset, cheese, paint, network, shuttle, 4x3, inhand, wam]
   models: [tpsr_string, tpsr_rbf, tpsr_indicator, hsepsr, kernel_regression, nn, memoryless,
-    exact]
+    exact, counted]
   seeds: [0, 1, 2]
   tune:
     rank: [2, 5, 11]
+    window: [2, 3]                     # tpsr_indicator only (the others keep <kind>.model.window)
+    indicator_lengths: [window, all]   # tpsr_indicator: whole windows, or every length up to them
   knn: {k: 5, n_queries: 2000}
   pomdp:
     train_sizes: [10000, 30000, 100000]

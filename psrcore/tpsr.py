@@ -42,6 +42,7 @@ import numbers
 
 import numpy as np
 import scipy.sparse
+import scipy.sparse.linalg
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
@@ -50,6 +51,7 @@ from psrcore.data import as_trajectory_list, stack_padded, suffix_windows
 from psrcore.exceptions import InvalidStateError, UnseenActionError, UnseenObservationError
 from psrcore.features import (
     IndicatorFeatures,
+    PrefixIndicatorFeatures,
     RBFFeatures,
     StringKernelFeatures,
     Symbolizer,
@@ -60,6 +62,7 @@ from psrcore.utils.random import check_random_state
 from psrcore.utils.validation import check_int, check_real
 
 FEATURES = ("string", "rbf", "delta")
+INDICATOR_LENGTHS = ("window", "all")
 HANKEL_SCALINGS = (None, "sqrt")
 OBSERVATION_KERNELS = ("rbf", "delta")
 
@@ -78,6 +81,28 @@ def _check_bandwidth(name, value):
         raise TypeError(expected)
     elif not value > 0:
         raise ValueError(expected)
+
+
+# up to this many tests or histories the full SVD takes < 0.5 s (every feature TPSR of the
+# configs: 343 at most); above it, with the rank given, ARPACK's leading triplets are ~30x
+# faster at 1,600 and the same to round-off
+_FULL_SVD_MAX = 1000
+
+
+def _leading_svd(M, rank):
+    """Thin SVD ``U, S, Vt`` of ``M``, singular values descending.
+
+    With ``rank`` given and ``M`` larger than ``_FULL_SVD_MAX`` on both sides, only the
+    ``rank + 1`` leading triplets (ARPACK from a fixed start vector: deterministic), which
+    hold the kept subspace and the values the numerical-rank check compares.
+    """
+    smaller = min(M.shape)
+    if rank is None or smaller <= _FULL_SVD_MAX or rank + 1 >= smaller:
+        return np.linalg.svd(M, full_matrices=False)
+    start = np.full(smaller, 1.0 / np.sqrt(smaller))
+    U, S, Vt = scipy.sparse.linalg.svds(M, k=rank + 1, solver="arpack", v0=start)
+    order = np.argsort(S)[::-1]
+    return U[:, order], S[order], Vt[order]
 
 
 def _padded(trajectories):
@@ -102,6 +127,12 @@ class TPSR(SequenceModel, BaseEstimator):
         Indicative and characteristic features (§IV-B vs [1]); "delta": indicators of
         the ``n_centers`` most frequent distinct symbol strings of the history and test
         parts (:class:`~psrcore.features.IndicatorFeatures`, sparse).
+    indicator_lengths : {"window", "all"}, default="window"
+        For "delta": indicators of the whole m-step history and test ("window"), or of
+        every length 1..m at once ("all": the latest k steps of the history and the first
+        k of the test, each length keeping its ``n_centers`` most frequent strings;
+        :class:`~psrcore.features.PrefixIndicatorFeatures`), the tests and histories of
+        every length up to m of the spectral algorithms.
     n_centers : int, default=342
         Sample windows used as feature kernel centres (paper: 342 of 1312); for
         "delta", the most distinct strings kept.
@@ -138,6 +169,8 @@ class TPSR(SequenceModel, BaseEstimator):
     ----------
     rank_ : int
     singular_values_ : ndarray of shape (min(n_c, n_i),)
+        All of them, or the ``rank + 1`` largest where the SVD is truncated
+        (``_leading_svd``: given rank, more than 1,000 tests and histories).
     U_ : ndarray of shape (n_centers, rank_)
     b_star_ : ndarray of shape (rank_,)
     b_inf_ : ndarray of shape (rank_,)
@@ -166,6 +199,7 @@ class TPSR(SequenceModel, BaseEstimator):
         energy=0.99,
         random_state=0,
         hankel_scaling=None,
+        indicator_lengths="window",
     ):
         self.rank = rank
         self.window = window
@@ -181,6 +215,7 @@ class TPSR(SequenceModel, BaseEstimator):
         self.energy = energy
         self.random_state = random_state
         self.hankel_scaling = hankel_scaling
+        self.indicator_lengths = indicator_lengths
 
     # ------------------------------------------------------------------ fit
     def _validate_params(self, discrete):
@@ -198,6 +233,7 @@ class TPSR(SequenceModel, BaseEstimator):
             _check_bandwidth("observation_bandwidth", self.observation_bandwidth)
         check_random_state(self.random_state)
         _check_choice("features", self.features, FEATURES)
+        _check_choice("indicator_lengths", self.indicator_lengths, INDICATOR_LENGTHS)
         _check_choice("obs_kernel", self.obs_kernel, OBSERVATION_KERNELS)
         _check_choice("hankel_scaling", self.hankel_scaling, HANKEL_SCALINGS)
         if self.obs_kernel == "delta" and not discrete:
@@ -262,7 +298,13 @@ class TPSR(SequenceModel, BaseEstimator):
         m = self.window
         history = self._encode(windows.actions[:, :m], windows.observations[:, :m])
         test = self._encode(windows.actions[:, m:], windows.observations[:, m:])
+        if self._prefix_indicators:  # the history's latest step first: its prefixes
+            history = history.reshape(len(history), m, 2)[:, ::-1].reshape(len(history), -1)
         return history, test
+
+    @property
+    def _prefix_indicators(self):
+        return self.features == "delta" and self.indicator_lengths == "all"
 
     def _features(self, history, test):
         """phi_H with the constant feature (the normaliser e) appended, and phi_T."""
@@ -277,7 +319,11 @@ class TPSR(SequenceModel, BaseEstimator):
     def _fit_window_features(self, windows, rng):
         history, test = self._encode_windows(windows)
         if self.features == "delta":
-            self.features_ = IndicatorFeatures(self.n_centers).fit(np.vstack([history, test]))
+            self.features_ = (
+                PrefixIndicatorFeatures(self.n_centers, step=2)
+                if self._prefix_indicators
+                else IndicatorFeatures(self.n_centers)
+            ).fit(np.vstack([history, test]))
             return self._features(history, test)
         self.center_windows_ = np.sort(rng.choice(len(windows), self.n_centers, replace=False))
         if self.features == "rbf":
@@ -305,7 +351,7 @@ class TPSR(SequenceModel, BaseEstimator):
             Sigma_TH = phi_T.T @ phi_H / len(phi_H)  # eq. 5
         if self.hankel_scaling == "sqrt":
             return self._fit_scaled_state_space(Sigma_H, Sigma_TH)
-        U, S, Vt = np.linalg.svd(Sigma_TH, full_matrices=False)
+        U, S, Vt = _leading_svd(Sigma_TH, self.rank)
         rank = self._choose_rank(S)
         self.U_ = U[:, :rank]
         self._V_S_inv = Vt[:rank].T / S[:rank]  # V S^-1, (n_i, rank)
@@ -333,7 +379,7 @@ class TPSR(SequenceModel, BaseEstimator):
         w_T = np.where(Sigma_T > 0, 1.0 / np.sqrt(np.maximum(Sigma_T, 1e-300)), 0.0)
         w_H = np.where(Sigma_H > 0, 1.0 / np.sqrt(np.maximum(Sigma_H, 1e-300)), 0.0)
         # SVD of D_T^-1/2 Sigma_TH D_H^-1/2
-        U_s, S, _ = np.linalg.svd(w_T[:, None] * Sigma_TH * w_H, full_matrices=False)
+        U_s, S, _ = _leading_svd(w_T[:, None] * Sigma_TH * w_H, self.rank)
         rank = self._choose_rank(S)
         self.U_ = w_T[:, None] * U_s[:, :rank]  # U = D_T^-1/2 U_s
         # (U^T Sigma_TH)^+ stands for V S^-1 in eqs. 13-14

@@ -7,7 +7,13 @@ import pytest
 from psrcore.data import Trajectory
 from psrcore.domains.pomdp_file import load_domain
 from psrcore.experiments import compare
-from psrcore.experiments.compare_models import NO_MODEL, Memoryless, _Encoding, fit_model
+from psrcore.experiments.compare_models import (
+    NO_MODEL,
+    CountedFilter,
+    Memoryless,
+    _Encoding,
+    fit_model,
+)
 from psrcore.experiments.compare_worlds import (
     World,
     long_run_belief,
@@ -81,6 +87,29 @@ def test_exact_filter_is_at_zero_distance_and_memoryless_at_ratio_one(tiger):
     memoryless = _values(compare.evaluate_cell("memoryless", tiger, PARAMS, 0, tiger.test, KNN))
     assert memoryless["normalised_error"] == pytest.approx(1.0)
     assert memoryless["tv_exact_ratio"] == pytest.approx(1.0)
+
+
+def test_counted_filter_counts_the_hidden_states_transitions_and_observations():
+    tiger = load_domain("tiger")  # states left, right; actions listen, open-left, open-right
+    # hidden states after each step: listen in state 0 (hear 0, 0, 1), open-left -> state 1
+    run = Trajectory([0, 0, 0, 1], [0, 0, 1, 0], labels=[0, 0, 0, 1])
+    counted = CountedFilter(tiger).fit([run]).domain
+    # T[listen, 0, :]: two 0 -> 0 steps, plus 1/2 each; T[open-left, 0, :]: one 0 -> 1
+    np.testing.assert_allclose(counted.T[0, 0], [2.5 / 3, 0.5 / 3])
+    np.testing.assert_allclose(counted.T[1, 0], [0.5 / 2, 1.5 / 2])
+    np.testing.assert_allclose(counted.T[2, 1], [0.5, 0.5])  # never seen: uniform
+    # O[listen, 0, :]: heard 0 twice and 1 once (the first step counts: its state is known)
+    np.testing.assert_allclose(counted.O[0, 0], [2.5 / 4, 1.5 / 4])
+    np.testing.assert_allclose(counted.O[1, 1], [1.5 / 2, 0.5 / 2])  # open-left: 1 reached, 0
+
+
+def test_counted_filter_nears_the_exact_filter_with_data(tiger):
+    rows = [compare.evaluate_cell("counted", tiger, PARAMS, 0, tiger.test, KNN)]
+    short = _domain_world("tiger", 2000)
+    rows.append(compare.evaluate_cell("counted", short, PARAMS, 0, short.test, KNN))
+    ratios = [_values(r)["tv_exact_ratio"] for r in rows]
+    assert ratios[0] < ratios[1] < 1.0
+    assert compare.cannot_run("counted", "inhand") == NO_MODEL
 
 
 def test_memoryless_of_tiger_is_the_per_action_frequency(tiger):

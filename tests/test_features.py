@@ -6,6 +6,7 @@ from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from psrcore.features import (
     IndicatorFeatures,
+    PrefixIndicatorFeatures,
     RBFFeatures,
     Symbolizer,
     gaussian_kernel,
@@ -63,3 +64,29 @@ def test_indicator_features_keep_the_most_frequent_strings():
         IndicatorFeatures(n_centers=0).fit(X)
     with pytest.raises(TypeError, match="2-D integer array"):
         IndicatorFeatures().fit(X.astype(float))
+
+
+def test_prefix_indicators_keep_each_lengths_most_frequent_prefixes():
+    X = np.array([[0, 1, 2, 3], [0, 1, 4, 5], [0, 1, 2, 3], [6, 7, 2, 3]])
+    features = PrefixIndicatorFeatures(n_centers=1, step=2).fit(X)
+    # one prefix kept per length: (0, 1) of 3, then (0, 1, 2, 3) of 2
+    np.testing.assert_array_equal(features.lengths_[0].centers_, [[0, 1]])
+    np.testing.assert_array_equal(features.lengths_[1].centers_, [[0, 1, 2, 3]])
+    phi = features.transform(np.array([[0, 1, 4, 5], [6, 7, 2, 3], [0, 1, 2, 3]])).toarray()
+    # a rare whole string ([0, 1, 4, 5]) keeps the feature of its frequent first step
+    np.testing.assert_array_equal(phi, [[1, 0], [0, 0], [1, 1]])
+    assert PrefixIndicatorFeatures(step=2).fit(X).transform(X).shape == (4, 2 + 3)
+    with pytest.raises(ValueError, match=r"step=3 must be an integer >= 1 dividing"):
+        PrefixIndicatorFeatures(step=3).fit(X)
+    with pytest.raises(ValueError, match=r"X must have shape \(n, 4\)"):
+        features.transform(X[:, :2])
+
+
+def test_distinct_rows_are_numpys_unique_rows():
+    from psrcore.features.indicator import _distinct_rows
+
+    X = np.random.default_rng(0).integers(-3, 4, size=(5000, 3))
+    distinct, ids = _distinct_rows(X)
+    expected, inverse = np.unique(X, axis=0, return_inverse=True)
+    np.testing.assert_array_equal(distinct, expected)
+    np.testing.assert_array_equal(ids, inverse.ravel())

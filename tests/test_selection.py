@@ -170,3 +170,15 @@ def test_inhand_variants_revert_one_departure_each():
 def test_bad_tune_config_names_the_key_and_the_allowed_values(section, match):
     with pytest.raises(ValueError, match=match):
         inhand.DECLARATION.check_config(section)
+
+
+def test_compare_tunes_the_indicator_tpsrs_window_and_lengths_only():
+    from psrcore.experiments import compare
+
+    tune = {"rank": [2, 5], "window": [2, 3], "indicator_lengths": ["window", "all"]}
+    compare.DECLARATION.check_config({"tune": tune})
+    assert compare.DECLARATION.tuned_names("tpsr_indicator", tune) == list(tune)
+    assert compare.DECLARATION.tuned_names("tpsr_string", tune) == ["rank"]
+    assert compare.DECLARATION.tuned_names("hsepsr", tune) == []
+    with pytest.raises(ValueError, match=r"indicator_lengths: candidate 'some' must be one of"):
+        compare.DECLARATION.check_config({"tune": {"indicator_lengths": ["all", "some"]}})

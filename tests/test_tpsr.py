@@ -14,6 +14,7 @@ FEATURES = {
     "string": {"features": "string", "subsequence_length": 2, "decay": 0.5},
     "delta": {"features": "delta"},
     "delta_sqrt": {"features": "delta", "hankel_scaling": "sqrt"},
+    "delta_all_sqrt": {"features": "delta", "hankel_scaling": "sqrt", "indicator_lengths": "all"},
     "string_sqrt": {"features": "string", "subsequence_length": 2, "hankel_scaling": "sqrt"},
 }
 
@@ -215,7 +216,52 @@ def test_delta_features_are_sparse_indicators(pomdp):
     assert np.all(phi_T.sum(axis=1) <= 1)
 
 
+def test_indicators_of_every_length_see_the_latest_history_steps_and_first_test_steps(pomdp):
+    train = pomdp.sample(3000, np.random.default_rng(7))
+    model = TPSR(rank=3, window=2, n_centers=100, features="delta", obs_kernel="delta",
+                 indicator_lengths="all").fit(train)  # fmt: skip
+    one_step, two_steps = model.features_.lengths_
+    phi_H, phi_T = model.window_features(train)
+    n_one = len(one_step.centers_)
+    assert phi_H.shape[1] == n_one + len(two_steps.centers_) + 1
+    # window t covers steps t..t+3: history t, t+1 (latest t+1), test t+2, t+3
+    symbol = train.actions * 10 + train.observations
+    for t in (0, 5, 17):
+        row_H, row_T = phi_H[t].toarray().ravel(), phi_T[t].toarray().ravel()
+        assert row_H.sum() == 3 and row_T.sum() == 2  # every length present, plus the constant
+        codes = one_step.centers_[:, 0] * 10 + one_step.centers_[:, 1] - model.n_actions_
+        assert codes[np.flatnonzero(row_H[:n_one])[0]] == symbol[t + 1]  # latest history step
+        assert codes[np.flatnonzero(row_T[:n_one])[0]] == symbol[t + 2]  # first test step
+    with pytest.raises(ValueError, match="indicator_lengths='some' must be one of"):
+        TPSR(rank=2, window=1, features="delta", indicator_lengths="some").fit(train)
+
+
 def test_hankel_scaling_is_validated(pomdp):
     train = pomdp.sample(2000, np.random.default_rng(8))
     with pytest.raises(ValueError, match="hankel_scaling='cca' must be one of"):
         TPSR(rank=2, window=1, n_centers=10, hankel_scaling="cca").fit(train)
+
+
+def test_truncated_svd_gives_the_full_svds_predictions(pomdp, held_out, monkeypatch):
+    """Above ``_FULL_SVD_MAX`` tests and histories the leading triplets replace the full SVD;
+    the PSR's predictions agree to round-off (window 3: 216 strings of each length 3)."""
+    import psrcore.tpsr
+
+    train = pomdp.sample(30000, np.random.default_rng(11))
+    params = {"rank": 3, "window": 3, "n_centers": 400, "features": "delta", "obs_kernel": "delta",
+              "hankel_scaling": "sqrt", "indicator_lengths": "all"}  # fmt: skip
+    monkeypatch.setattr(psrcore.tpsr, "_FULL_SVD_MAX", 50)
+    truncated = TPSR(**params).fit(train)
+    assert len(truncated.singular_values_) == 4  # rank + 1: the SVD was truncated
+    monkeypatch.setattr(psrcore.tpsr, "_FULL_SVD_MAX", 10**6)
+    full = TPSR(**params).fit(train)
+    assert len(full.singular_values_) > 50
+    np.testing.assert_allclose(truncated.singular_values_, full.singular_values_[:4], rtol=1e-10)
+    test, next_actions, _ = held_out
+
+    def predictions(model):
+        states = model.filter(test)[:-1]
+        pairs = zip(states, next_actions, strict=True)
+        return [model.observation_distribution(b, a) for b, a in pairs]
+
+    np.testing.assert_allclose(predictions(truncated), predictions(full), atol=1e-8)

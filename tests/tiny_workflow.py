@@ -34,9 +34,10 @@ TINY = {
             "nn",
             "memoryless",
             "exact",
+            "counted",
         ],
         "seeds": [0],
-        "tune": {"rank": [2, 3]},
+        "tune": {"rank": [2, 3], "indicator_lengths": ["window", "all"]},
         "knn": {"k": 2, "n_queries": 50},
         "pomdp": {
             "train_sizes": [300, 600],

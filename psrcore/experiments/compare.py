@@ -43,6 +43,7 @@ import pandas as pd
 from psrcore.experiments.compare_models import (
     MODELS,
     NO_MODEL,
+    POMDP_REFERENCES,
     TPSR_FEATURES,
     CannotRun,
     fit_model,
@@ -50,6 +51,7 @@ from psrcore.experiments.compare_models import (
 from psrcore.experiments.declaration import Experiment, Metric, Tunable, is_positive_integer
 from psrcore.metrics import knn_mse
 from psrcore.selection import candidate_grid
+from psrcore.tpsr import INDICATOR_LENGTHS
 from psrcore.utils.stats import group_intervals
 from psrcore.utils.tables import prepend_columns
 
@@ -88,7 +90,17 @@ DECLARATION = Experiment(
     point_rule="compare_point",
     metrics=tuple(Metric(name, "scores.csv") for name in _INDEXED),
     selection_metric="normalised_squared_error",
-    tunables=(Tunable("rank", "model", "an integer >= 1", is_positive_integer, TPSR_MODELS),),
+    tunables=(
+        Tunable("rank", "model", "an integer >= 1", is_positive_integer, TPSR_MODELS),
+        Tunable("window", "model", "an integer >= 1", is_positive_integer, ("tpsr_indicator",)),
+        Tunable(
+            "indicator_lengths",
+            "model",
+            f"one of {INDICATOR_LENGTHS}",
+            lambda value: value in INDICATOR_LENGTHS,
+            ("tpsr_indicator",),
+        ),
+    ),
     allow_unscored=True,
     inner_axes=("train_size",),
 )
@@ -102,7 +114,7 @@ def cannot_run(model, kind):
 
     Such cells get no job; :func:`reason_rows` puts them in the table with the reason.
     """
-    return NO_MODEL if model == "exact" and kind != "pomdp" else None
+    return NO_MODEL if model in POMDP_REFERENCES and kind != "pomdp" else None
 
 
 def reason_rows(cells, seeds):

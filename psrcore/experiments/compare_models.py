@@ -16,19 +16,23 @@ its initial state, predicting every observation before it arrives (the model pro
 * predictions of discrete observations are distributions over the world's symbols,
   predictions of continuous ones are vectors.
 
-The two references are the memoryless predictor (:class:`Memoryless`, the observation's
+The references are the memoryless predictor (:class:`Memoryless`, the observation's
 distribution or mean given only the action) and, where the world is a known POMDP, the exact
-Bayes filter (:class:`ExactFilter`).
+Bayes filter (:class:`ExactFilter`) and the Bayes filter of the POMDP counted from the
+training run's hidden states (:class:`CountedFilter`): a learner that knew the domain's
+structure and saw its hidden states, so the distance to the exact filter that the training
+sample leaves any learner.
 """
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from sklearn.decomposition import PCA
 
 from psrcore.baselines import KernelRegression, NearestNeighbor
 from psrcore.data import Trajectory
+from psrcore.experiments.compare_worlds import long_run_belief
 from psrcore.features import Symbolizer
 from psrcore.hsepsr import HSEPSR
 from psrcore.tpsr import TPSR
@@ -43,13 +47,18 @@ __all__ = [
     "fit_model",
 ]
 
-REFERENCES = ("memoryless", "exact")
+REFERENCES = ("memoryless", "exact", "counted")
+# the references that need a known POMDP
+POMDP_REFERENCES = ("exact", "counted")
 # TPSR's features per model: paper 000's string kernel, the RBF baseline of its [1], and
 # indicators of distinct windows with the scaled Hankel matrix (the consistent spectral
 # algorithm of Boots, Siddiqi & Gordon 2011 / Hsu, Kakade & Zhang 2012, psrcore.tpsr)
 TPSR_FEATURES = {"tpsr_string": "string", "tpsr_rbf": "rbf", "tpsr_indicator": "delta"}
 MODELS = (*TPSR_FEATURES, "hsepsr", "kernel_regression", "nn", *REFERENCES)
-NO_MODEL = "no exact filter: the world is simulated, not a known POMDP"
+NO_MODEL = "no known POMDP: the world is simulated"
+# pseudo-count of every transition and observation entry of CountedFilter (Krichevsky-
+# Trofimov): no observation the data never showed gets probability 0
+_PSEUDO_COUNT = 0.5
 # the kernel width of one-hot inputs: different symbols are sqrt(2) apart, so K = e^-4
 _ONE_HOT_BANDWIDTH = 0.5
 
@@ -209,6 +218,34 @@ class ExactFilter:
         return Run([r[1] for r in runs], [r[0] for r in runs], restarted, seconds)
 
 
+class CountedFilter(ExactFilter):
+    """The Bayes filter of ``domain`` with T and O counted from the training hidden states.
+
+    ``T[a, s, s']`` counts each step's action with the states before and after it (the
+    labels of consecutive steps), ``O[a, s', z]`` each action with the state reached and the
+    observation, every entry plus ``_PSEUDO_COUNT``; each segment starts from the long-run
+    belief of the counted POMDP. No learner that sees only actions and observations of the
+    same sample is expected to come closer to the exact filter.
+    """
+
+    def __init__(self, domain):
+        super().__init__(domain, None)
+
+    def fit(self, train):
+        true = self.domain
+        T, O = np.full(true.T.shape, _PSEUDO_COUNT), np.full(true.O.shape, _PSEUDO_COUNT)  # noqa: E741
+        for trajectory in train:
+            states = np.asarray(trajectory.labels, dtype=np.int64)
+            actions, observations = trajectory.actions, trajectory.observations
+            np.add.at(T, (actions[1:], states[:-1], states[1:]), 1.0)
+            np.add.at(O, (actions, states, observations), 1.0)
+        self.domain = replace(
+            true, T=T / T.sum(axis=2, keepdims=True), O=O / O.sum(axis=2, keepdims=True)
+        )
+        self.initial_belief = long_run_belief(self.domain)
+        return self
+
+
 def _tpsr(world, features, params, seed):
     discrete = world.discrete_observations
     indicators = features == "delta"
@@ -218,6 +255,7 @@ def _tpsr(world, features, params, seed):
         features=features,
         n_centers=params.get("indicator_centers", 1000) if indicators else params["n_centers"],
         hankel_scaling="sqrt" if indicators else None,
+        indicator_lengths=params.get("indicator_lengths", "window") if indicators else "window",
         n_symbols=params.get("n_symbols", 12),
         decay=params.get("decay", 0.5),
         subsequence_length=params.get("subsequence_length", 3),
@@ -258,7 +296,7 @@ def fit_model(name, world, params, seed):
     ``params`` holds the world's model settings (rank, window, n_centers, ... see
     config/README.md, ``compare``). Raises :class:`CannotRun` for a cell that cannot run.
     """
-    if name == "exact" and world.domain is None:
+    if name in POMDP_REFERENCES and world.domain is None:
         raise CannotRun(NO_MODEL)
     if name in TPSR_FEATURES:
         model = _tpsr(world, TPSR_FEATURES[name], params, seed)
@@ -279,6 +317,8 @@ def fit_model(name, world, params, seed):
         model = Memoryless(_Encoding(world, False, params.get("action_symbols"), seed))
     elif name == "exact":
         model = ExactFilter(world.domain, world.initial_belief)
+    elif name == "counted":
+        model = CountedFilter(world.domain)
     else:
         raise ValueError(f"model={name!r} must be one of {MODELS}")
     start = time.perf_counter()
