@@ -174,7 +174,7 @@ compare:
       seed: 400
       validation_seed: 500
       test_seed: 600
-      validation_steps: 5000
+      validation_steps: 50000  # resolves candidates 0.005 apart (config/README.md)
       test_steps: 5000
     segment_steps: 100
     model: {window: 2, n_centers: 200, bandwidth: 1.0, hsepsr_rank: 300, test_length: 2}
