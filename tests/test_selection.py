@@ -139,6 +139,11 @@ def test_inhand_variants_revert_one_departure_each():
     assert space_params == {"policy_neighbors": 10, "transition_label_gap": None}
     reverted = {**point, "variant": "paper_observation_bandwidth"}
     assert inhand.point_settings(reverted, model, space, chosen)[0]["observation_bandwidth"] is None
+    # a departure chosen by the closed-loop stage is reverted too: one plan per goal
+    learned = {**chosen, "learn_transitions": True}
+    reverted = {**point, "variant": "paper_learn_transitions"}
+    assert inhand.point_settings(reverted, model, space, learned)[1]["learn_transitions"] is False
+    assert inhand.point_settings(point, model, space, learned)[1]["learn_transitions"] is True
     assert wam.DECLARATION.variants("nn") == [SELECTED_VARIANT]
     assert wam.DECLARATION.variants("hsepsr") == [SELECTED_VARIANT, "paper_observation_ridge"]
 

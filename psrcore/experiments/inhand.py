@@ -59,6 +59,7 @@ DECLARATION = Experiment(
     paper_rules=(
         PaperRule("observation_bandwidth", "model", None),
         PaperRule("transition_label_gap", "space", None),  # §IV-C: every neighbour lends
+        PaperRule("learn_transitions", "space", False),  # §V-C: one plan per goal
     ),
     # §IV-C leaves N(b) and the pooling open: chosen by closed loops on validation worlds
     plan_tunables=(
