@@ -165,7 +165,7 @@ compare:
   seeds: [0, 1, 2]
   tune:
     rank: [2, 5, 11]
-    window: [2, 3]                     # tpsr_indicator only (the others keep <kind>.model.window)
+    window: [2, 3, 4]                  # tpsr_indicator only (the others keep <kind>.model.window)
     indicator_lengths: [window, all]   # tpsr_indicator: whole windows, or every length up to them
   knn: {k: 5, n_queries: 2000}
   pomdp:

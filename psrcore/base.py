@@ -335,7 +335,14 @@ class SequenceModel(ABC):
 
     # ------------------------------------------------------------ batches of sequences
     def filter_predictors_many(
-        self, trajectories, predictors, *, states=None, on_invalid="raise", return_restarts=False
+        self,
+        trajectories,
+        predictors,
+        *,
+        states=None,
+        on_invalid="raise",
+        return_restarts=False,
+        return_states=False,
     ):
         """:meth:`filter_predictors` of every trajectory; models batch it.
 
@@ -348,12 +355,16 @@ class SequenceModel(ABC):
             Start state of each sequence; default :meth:`initial_state` for all.
         on_invalid, return_restarts
             As in :meth:`filter`.
+        return_states : bool, default=False
+            Return every step's states instead of the last ones.
 
         Returns
         -------
         predictions : dict of name to list of ndarray of shape (n_steps_i, n_features)
         states : ndarray of shape (n_sequences, n_state)
-            The state after each sequence's last step.
+            The state after each sequence's last step; with ``return_states`` a list of
+            the states after every step, shape (n_steps_i, n_state), as :meth:`filter_many`
+            gives them.
         restarted : list of ndarray of bool of shape (n_steps_i,)
             Only if ``return_restarts``.
         """
@@ -361,13 +372,20 @@ class SequenceModel(ABC):
         starts = self._start_states(states, len(trajectories))
         results = [
             self.filter_predictors(
-                trajectory, predictors, state=start, on_invalid=on_invalid, return_restarts=True
+                trajectory,
+                predictors,
+                state=start,
+                on_invalid=on_invalid,
+                return_restarts=True,
+                return_states=return_states,
             )
             for trajectory, start in zip(trajectories, starts, strict=True)
         ]
         predictions = {name: [r[0][name] for r in results] for name in predictors}
-        ends = np.stack([np.asarray(r[1], dtype=np.float64) for r in results])
-        return _with_restarts((predictions, ends), [r[2] for r in results], return_restarts)
+        visited = [np.asarray(r[1], dtype=np.float64) for r in results]
+        ends = visited if return_states else np.stack(visited)
+        restarts = [r[2] for r in results]
+        return (predictions, ends, restarts) if return_restarts else (predictions, ends)
 
     def predict_sequence_many(self, states, actions, predictors):
         """:meth:`predict_sequence` from each of ``states`` for several predictors.

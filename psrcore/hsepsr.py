@@ -598,7 +598,14 @@ class HSEPSR(SequenceModel, BaseEstimator):
         return (states, restarts) if return_restarts else states
 
     def filter_predictors_many(
-        self, trajectories, predictors, *, states=None, on_invalid="raise", return_restarts=False
+        self,
+        trajectories,
+        predictors,
+        *,
+        states=None,
+        on_invalid="raise",
+        return_restarts=False,
+        return_states=False,
     ):
         """:meth:`filter_predictors` of every trajectory, all advancing one step at a time.
 
@@ -629,13 +636,15 @@ class HSEPSR(SequenceModel, BaseEstimator):
         trajectories = as_trajectory_list(trajectories)
         restart = check_on_invalid(on_invalid)
         starts = self._start_states(states, len(trajectories))
-        predictions, ends, _, restarts = self._filter_batch(
-            trajectories, starts, predictors, restart, False
+        predictions, ends, visited, restarts = self._filter_batch(
+            trajectories, starts, predictors, restart, return_states
         )
         predictions = {
             name: [values[i, : len(t)] for i, t in enumerate(trajectories)]
             for name, values in predictions.items()
         }
+        if return_states:
+            ends = [visited[i, : len(t)] for i, t in enumerate(trajectories)]
         restarts = [restarts[i, : len(t)] for i, t in enumerate(trajectories)]
         return (predictions, ends, restarts) if return_restarts else (predictions, ends)
 

@@ -463,11 +463,17 @@ class TPSR(SequenceModel, BaseEstimator):
         self._check_action(action)
         return self.B_ao_[action] @ b
 
+    @staticmethod
+    def _checked_observations(observations):
+        """``observations`` as an array; ValueError if a float one is NaN or inf."""
+        observations = np.asarray(observations)
+        if observations.dtype.kind == "f" and not np.isfinite(observations).all():
+            raise ValueError("observation must be finite (found NaN or inf)")
+        return observations
+
     def _condition(self, prior, observation):
         """Eqs. 15-16 from the prior: sum_i K(o, o_i)/Z B_{a o_i} b, normalised."""
-        observation = np.asarray(observation)
-        if observation.dtype.kind == "f" and not np.isfinite(observation).all():
-            raise ValueError("observation must be finite (found NaN or inf)")
+        observation = self._checked_observations(observation)
         b_next = self.observation_weights(observation[None])[0] @ prior  # eq. 16 applied to b
         return b_next / self._normaliser(b_next)  # eq. 15
 
@@ -478,11 +484,10 @@ class TPSR(SequenceModel, BaseEstimator):
 
     def _distribution(self, prior):
         """P(o_i | a, b) = b_inf^T B_{a o_i} b, clipped at 0 and normalised."""
-        scores = np.clip(prior @ self.b_inf_, 0.0, None)
-        total = scores.sum()
-        if not total > 0:
+        [distribution], [failed] = self._distributions(prior[None])
+        if failed:
             raise InvalidStateError("no observation centre has positive probability")
-        return scores / total
+        return distribution
 
     def _predict_from_prior(self, prior):
         """Expected observation vector: P(o_i | a, b) times the centre vectors.
@@ -501,14 +506,12 @@ class TPSR(SequenceModel, BaseEstimator):
         check_is_fitted(self, "B_ao_")
         return self._distribution(self.propagate(b, action))
 
+    # ------------------------------------------------------------ batches
     def filter_many(self, trajectories, *, on_invalid="raise", return_restarts=False):
         """:meth:`filter` of every trajectory, all advancing one step at a time (eqs. 15-16).
 
-        The states of the active sequences (those at least t + 1 steps long) are one
-        (n_sequences, rank_) matrix and each step is one einsum over the batch. The result
-        equals per-sequence :meth:`filter` up to round-off in the products (the tests bound
-        the difference by 1e-9 relative), except where a normaliser within round-off of 0
-        decides a restart differently.
+        The batched step of :meth:`filter_predictors_many` without predictions; the same
+        bound on the difference from the per-sequence loop holds.
 
         Returns
         -------
@@ -517,31 +520,128 @@ class TPSR(SequenceModel, BaseEstimator):
             Only if ``return_restarts``.
         """
         trajectories = as_trajectory_list(trajectories)
-        restart = check_on_invalid(on_invalid)
-        b_start = self.initial_state()
+        starts = self._start_states(None, len(trajectories))
+        _, states, restarts = self._filter_batch(
+            trajectories, starts, {}, check_on_invalid(on_invalid)
+        )
+        states = [states[i, : len(t)] for i, t in enumerate(trajectories)]
+        restarts = [restarts[i, : len(t)] for i, t in enumerate(trajectories)]
+        return (states, restarts) if return_restarts else states
+
+    def filter_predictors_many(
+        self,
+        trajectories,
+        predictors,
+        *,
+        states=None,
+        on_invalid="raise",
+        return_restarts=False,
+        return_states=False,
+    ):
+        """:meth:`filter_predictors` of every trajectory, all advancing one step at a time.
+
+        The states of the sequences still running are one (n, rank_) matrix. A step is,
+        per action of the batch, one product of its states with ``B_{a o_i}`` for every
+        centre (the priors, (n, n_centres, rank_)), then for all n at once the prediction
+        ``P(o_i | a, b) = b_inf^T B_{a o_i} b`` (normalised) and the update of eqs. 15-16.
+        A step restarts as the per-step loop does: on an unseen action or a prior with no
+        positive centre (NaN prediction), or on a normaliser that is not positive (the
+        prediction is kept).
+
+        Only the summation order differs from per-sequence :meth:`filter_predictors`: the
+        tests bound the difference by 1e-9 relative (states and predictions), except where
+        a normaliser within round-off of 0 decides a restart differently.
+
+        Parameters and returns are those of
+        :meth:`psrcore.base.SequenceModel.filter_predictors_many`.
+        """
+        trajectories = as_trajectory_list(trajectories)
+        starts = self._start_states(states, len(trajectories))
+        predictions, visited, restarts = self._filter_batch(
+            trajectories, starts, predictors, check_on_invalid(on_invalid)
+        )
+        lengths = [len(t) for t in trajectories]
+        predictions = {
+            name: [values[i, :n] for i, n in enumerate(lengths)]
+            for name, values in predictions.items()
+        }
+        if return_states:
+            ends = [visited[i, :n] for i, n in enumerate(lengths)]
+        else:
+            ends = np.array([visited[i, n - 1] if n else starts[i] for i, n in enumerate(lengths)])
+        restarts = [restarts[i, :n] for i, n in enumerate(lengths)]
+        return (predictions, ends, restarts) if return_restarts else (predictions, ends)
+
+    def _filter_batch(self, trajectories, starts, predictors, restart):
+        """All sequences one step at a time: (predictions, states, restarts).
+
+        Predictions are (n_sequences, n_steps, n_features) per predictor, NaN where a step
+        restarted before its prediction or after a sequence's end; states
+        (n_sequences, n_steps, rank_); restarts (n_sequences, n_steps) bool.
+        """
         lengths = np.array([len(t) for t in trajectories])
         actions, observations = _padded(trajectories)
-        states = np.zeros((len(trajectories), lengths.max(), self.rank_))
-        restarts = np.zeros(states.shape[:2], dtype=bool)
-        b = np.tile(b_start, (len(trajectories), 1))
-        for t in range(lengths.max()):
+        shape = (len(trajectories), lengths.max(initial=0))
+        centre_vectors = self._center_vectors
+        predictions = {
+            name: np.full((*shape, centre_vectors.shape[1]), np.nan) for name in predictors
+        }
+        states, restarts = np.empty((*shape, self.rank_)), np.zeros(shape, dtype=bool)
+        b_start, current = self.initial_state(), starts.copy()
+        for t in range(shape[1]):
             active = np.flatnonzero(lengths > t)
-            action = actions[active, t]
-            unseen = (action >= self.n_actions_) | (
-                self.action_counts_[np.minimum(action, self.n_actions_ - 1)] == 0
+            priors, failed = self._propagate_many(current[active], actions[active, t], restart)
+            if predictors:
+                distributions, no_centre = self._distributions(priors)
+                if no_centre.any() and not restart:
+                    self._distribution(priors[np.flatnonzero(no_centre)[0]])  # raises
+                failed |= no_centre
+                for name, options in predictors.items():
+                    predicted = self._predict_from_distributions(
+                        distributions[~failed], centre_vectors, **options
+                    )
+                    predictions[name][active[~failed], t] = predicted
+            # the observations of steps that already restarted are not read (per-step loop)
+            kept = np.flatnonzero(~failed)
+            weights = self.observation_weights(
+                self._checked_observations(observations[active[kept], t])
             )
-            if unseen.any() and not restart:
-                self._check_action(int(action[unseen][0]))
-            weights = self.observation_weights(observations[active, t])  # (n, l)
-            B = np.einsum("nl,nlpq->npq", weights, self.B_ao_[np.where(unseen, 0, action)])
-            b_next = np.einsum("npq,nq->np", B, b[active])  # eq. 16
+            b_next = np.einsum("nl,nlp->np", weights, priors[kept])  # eq. 16
             norms = b_next @ self.b_inf_
-            failed = unseen | ~(norms > 0)
-            if failed.any() and not restart:
-                self._normaliser(b_next[np.flatnonzero(failed)[0]])
-            b_next /= np.where(failed, 1.0, norms)[:, None]  # eq. 15
-            b[active] = np.where(failed[:, None], b_start, b_next)
-            states[active, t], restarts[active, t] = b[active], failed
-        states = [states[i, :n] for i, n in enumerate(lengths)]
-        restarts = [restarts[i, :n] for i, n in enumerate(lengths)]
-        return (states, restarts) if return_restarts else states
+            if not restart and not (norms > 0).all():
+                self._normaliser(b_next[np.flatnonzero(~(norms > 0))[0]])  # raises
+            failed[kept[~(norms > 0)]] = True
+            current[active] = b_start
+            good = norms > 0
+            current[active[kept[good]]] = b_next[good] / norms[good, None]  # eq. 15
+            states[active, t], restarts[active, t] = current[active], failed
+        return predictions, states, restarts
+
+    def _propagate_many(self, states, actions, restart):
+        """Priors ``B_{a o_i} b`` of a batch, (n, n_centres, rank_), and the unseen mask.
+
+        One product per distinct action of the batch; an unseen action's prior is 0.
+        """
+        unseen = (actions < 0) | (actions >= self.n_actions_)
+        unseen[~unseen] = self.action_counts_[actions[~unseen]] == 0
+        if unseen.any() and not restart:
+            self._check_action(int(actions[unseen][0]))  # raises
+        n_centres, rank = self.B_ao_.shape[1:3]
+        priors = np.zeros((len(states), n_centres, rank))
+        for action in np.unique(actions[~unseen]):
+            rows = np.flatnonzero(actions == action)
+            operator = self.B_ao_[action].reshape(n_centres * rank, rank)
+            priors[rows] = (states[rows] @ operator.T).reshape(len(rows), n_centres, rank)
+        return priors, unseen
+
+    def _distributions(self, priors):
+        """:meth:`_distribution` of a batch of priors; also the mask of priors with none."""
+        scores = np.clip(priors @ self.b_inf_, 0.0, None)
+        total = scores.sum(axis=1, keepdims=True)
+        failed = ~(total[:, 0] > 0)
+        return scores / np.where(failed[:, None], 1.0, total), failed
+
+    @staticmethod
+    def _predict_from_distributions(distributions, centre_vectors):
+        """:meth:`_predict_from_prior` from the distributions of a batch of priors."""
+        return distributions @ centre_vectors

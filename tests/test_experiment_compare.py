@@ -10,8 +10,8 @@ from psrcore.experiments import compare
 from psrcore.experiments.compare_models import (
     NO_MODEL,
     CountedFilter,
+    Encodings,
     Memoryless,
-    _Encoding,
     fit_model,
 )
 from psrcore.experiments.compare_worlds import (
@@ -113,7 +113,7 @@ def test_counted_filter_nears_the_exact_filter_with_data(tiger):
 
 
 def test_memoryless_of_tiger_is_the_per_action_frequency(tiger):
-    model = Memoryless(_Encoding(tiger, False, None, 0)).fit(tiger.train)
+    model = Memoryless(Encodings(tiger, 0)(False)).fit(tiger.train)
     train = tiger.train[0]
     listen = tiger.domain.actions.index("listen")
     at_listen = train.observations[train.actions == listen]
@@ -184,6 +184,26 @@ def test_continuous_actions_enter_tpsr_and_memoryless_as_symbols():
     symbols = encoding.symbolizer.predict(world.train[0].actions)
     expected = world.train[0].observations[symbols == 0].mean(axis=0)
     np.testing.assert_allclose(model.table_[0], expected)
+
+
+def test_a_shared_training_set_scores_as_separate_fits():
+    """Candidates sharing encodings and reference runs get the rows of their own fits."""
+    world = _continuous_world(np.random.default_rng(1))
+    params = {**PARAMS, "rank": 3, "action_symbols": 4, "n_symbols": 4, "n_observation_centers": 6,
+              "observation_components": 1}  # fmt: skip
+    shared = compare.TrainingSet(world, 0, world.test)
+    for name, rank in [("tpsr_rbf", 2), ("tpsr_rbf", 3), ("memoryless", 3)]:
+        settings = {**params, "rank": rank}
+        alone = _values(compare.evaluate_cell(name, world, settings, 0, world.test, KNN))
+        together = _values(compare.evaluate_cell(name, world, settings, 0, world.test, KNN, shared))
+        for metric in set(alone) - {"fit_seconds", "ms_per_step"}:
+            np.testing.assert_array_equal(together[metric], alone[metric], err_msg=metric)
+    # one k-means of the actions and one PCA serve every candidate
+    first, second = shared.encodings(False, 4, 1), shared.encodings(False, 4, 1)
+    assert first.symbolizer is second.symbolizer and first.projection is second.projection
+    assert first.projection.n_components_ == 1
+    memoryless = shared.reference_run("memoryless", params)
+    assert shared.reference_run("memoryless", params) is memoryless
 
 
 def test_summary_keeps_reasons_and_averages_over_seeds():

@@ -105,6 +105,14 @@ def test_batched_forms_equal_the_per_sequence_loops(fitted):
                 rtol=1e-9,
                 atol=1e-12,
             )
+    _, visited, restarts = model.filter_predictors_many(
+        tests, predictors, states=starts, return_states=True, return_restarts=True
+    )
+    for i, test in enumerate(tests):
+        np.testing.assert_allclose(
+            visited[i], model.filter(test, state=starts[i]), rtol=1e-9, atol=1e-12
+        )
+        np.testing.assert_array_equal(restarts[i], np.zeros(len(test), dtype=bool))
     with pytest.raises(InvalidStateError, match=r"states must have shape \(n_sequences=3"):
         model.filter_predictors_many(tests, predictors, states=starts[:2])
 
@@ -153,6 +161,17 @@ def test_restarts_are_counted_where_the_normaliser_fails():
     )
     assert np.isnan(predictions[3]).all() and np.isfinite(predictions[[0, 1, 2]]).all()
     np.testing.assert_array_equal(flags, restarted)
+    # batched: the same restarts, NaN rows and kept predictions (the normaliser's restart)
+    many, visited, [many_flags] = model.filter_predictors_many(
+        [trajectory], {"p": {}}, on_invalid="restart", return_restarts=True, return_states=True
+    )
+    np.testing.assert_array_equal(many["p"][0], predictions)  # NaN == NaN here
+    np.testing.assert_array_equal(visited[0], states)
+    np.testing.assert_array_equal(many_flags, restarted)
+    with pytest.raises(InvalidStateError, match="normaliser b_inf @ b = -0.5 must be > 0"):
+        model.filter_predictors_many([trajectory], {"p": {}})
+    with pytest.raises(UnseenActionError, match="action 1 was never seen in training"):
+        model.filter_predictors_many([Trajectory([1], [0])], {"p": {}})
 
 
 def test_invalid_states_are_typed(fitted):

@@ -46,6 +46,7 @@ from psrcore.experiments.compare_models import (
     POMDP_REFERENCES,
     TPSR_FEATURES,
     CannotRun,
+    Encodings,
     fit_model,
 )
 from psrcore.experiments.declaration import Experiment, Metric, Tunable, is_positive_integer
@@ -55,7 +56,7 @@ from psrcore.tpsr import INDICATOR_LENGTHS
 from psrcore.utils.stats import group_intervals
 from psrcore.utils.tables import prepend_columns
 
-__all__ = ["DECLARATION", "METRICS", "run_point", "run_validation", "summarise"]
+__all__ = ["DECLARATION", "METRICS", "TrainingSet", "run_point", "run_validation", "summarise"]
 
 EXPERIMENT = "compare"
 TPSR_MODELS = tuple(TPSR_FEATURES)
@@ -210,26 +211,52 @@ def _rows(values):
     )
 
 
-def evaluate_cell(model_name, world, params, seed, segments, knn):
+class TrainingSet:
+    """What every model fitted to one training set and seed shares, each computed once.
+
+    The encodings (:class:`~psrcore.experiments.compare_models.Encodings`) and the runs of
+    the references on ``segments``: the memoryless predictor (per action-symbol count, its
+    only setting) and the exact filter. A validation job scores every candidate against
+    the same references instead of refitting them per candidate.
+    """
+
+    def __init__(self, world, seed, segments):
+        self.world, self.seed, self.segments = world, seed, segments
+        self.encodings = Encodings(world, seed)
+        self._runs = {}
+
+    def fit(self, model_name, params):
+        """``fit_model`` on this training set: (model, fit seconds)."""
+        return fit_model(model_name, self.world, params, self.seed, self.encodings)
+
+    def reference_run(self, model_name, params):
+        """The run on the segments of reference ``model_name`` ("memoryless" or "exact")."""
+        key = (model_name, params.get("action_symbols"))
+        if key not in self._runs:
+            self._runs[key] = self.fit(model_name, params)[0].run(self.segments)
+        return self._runs[key]
+
+
+def evaluate_cell(model_name, world, params, seed, segments, knn, training=None):
     """Fit ``model_name`` on ``world.train`` and score it on ``segments``: tidy rows.
 
+    ``training`` (a :class:`TrainingSet` of the same world, seed and segments) shares the
+    encodings and reference runs between the cells that train on the same data.
     Returns a DataFrame ``[metric, value, reason]``, one row per metric of :data:`METRICS`.
     """
+    training = TrainingSet(world, seed, segments) if training is None else training
     try:
-        model, fit_seconds = fit_model(model_name, world, params, seed)
+        model, fit_seconds = training.fit(model_name, params)
     except CannotRun as error:
         return _rows({name: (np.nan, str(error)) for name in METRICS})
     except ValueError as error:  # e.g. a rank above the data's numerical rank
         reason = f"fit failed: {type(error).__name__}: {error}"
         return _rows({name: (np.nan, reason) for name in METRICS})
-    reference_model = model
-    if model_name != "memoryless":
-        reference_model, _ = fit_model("memoryless", world, params, seed)
     run = model.run(segments)
-    reference = run if reference_model is model else reference_model.run(segments)
+    reference = run if model_name == "memoryless" else training.reference_run("memoryless", params)
     exact = None
     if world.domain is not None:
-        exact = fit_model("exact", world, params, seed)[0].run(segments)
+        exact = training.reference_run("exact", params)
     values = cell_metrics(run, reference, exact, segments, world, knn)
     values["fit_seconds"] = (fit_seconds, "")
     return _rows(values)
@@ -250,21 +277,26 @@ def run_validation(world, point, params, knn, tune, seeds, train_sizes):
     then ``metric`` and ``value``.
     """
     tuned = DECLARATION.tuned_names(point["model"], tune)
+    candidates = candidate_grid({name: tune[name] for name in tuned})
     tables = []
-    for train_size, candidate in itertools.product(
-        train_sizes, candidate_grid({name: tune[name] for name in tuned})
-    ):
-        settings = point_model_params(point, params, candidate)
-        per_seed = [
-            evaluate_cell(point["model"], world.training(seed, train_size), settings, seed,
-                          world.validation, knn)
-            for seed in seeds
-        ]  # fmt: skip
-        values = np.mean([rows["value"].to_numpy(dtype=float) for rows in per_seed], axis=0)
-        columns = {**DECLARATION.table_point(point), "train_size": train_size, **candidate}
-        tables.append(
-            prepend_columns(per_seed[0].assign(value=values), {"experiment": EXPERIMENT, **columns})
-        )
+    for train_size in train_sizes:
+        shared = [
+            TrainingSet(world.training(seed, train_size), seed, world.validation) for seed in seeds
+        ]
+        for candidate in candidates:
+            settings = point_model_params(point, params, candidate)
+            per_seed = [
+                evaluate_cell(point["model"], training.world, settings, training.seed,
+                              world.validation, knn, training)
+                for training in shared
+            ]  # fmt: skip
+            values = np.mean([rows["value"].to_numpy(dtype=float) for rows in per_seed], axis=0)
+            columns = {**DECLARATION.table_point(point), "train_size": train_size, **candidate}
+            tables.append(
+                prepend_columns(
+                    per_seed[0].assign(value=values), {"experiment": EXPERIMENT, **columns}
+                )
+            )
     return pd.concat(tables, ignore_index=True)
 
 

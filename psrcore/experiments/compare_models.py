@@ -43,6 +43,7 @@ __all__ = [
     "REFERENCES",
     "TPSR_FEATURES",
     "CannotRun",
+    "Encodings",
     "Run",
     "fit_model",
 ]
@@ -96,19 +97,16 @@ def _distribution(values, n_symbols):
 
 
 class _Encoding:
-    """How a model reads a world: one-hot observations, action symbols, or both as given."""
+    """How a model reads a world: one-hot observations, action symbols, or both as given.
 
-    def __init__(self, world, one_hot_observations, action_symbols, seed, components=None):
+    ``symbolizer`` (fitted k-means action symbols) and ``projection`` (fitted PCA of the
+    observations) come from :class:`Encodings`, which fits each once per training set.
+    """
+
+    def __init__(self, world, one_hot_observations, symbolizer=None, projection=None):
         self.n_symbols = world.n_observations if world.discrete_observations else None
         self.one_hot = one_hot_observations and self.n_symbols is not None
-        self.symbolizer = self.projection = None
-        if action_symbols and not world.discrete_actions:
-            actions = np.concatenate([t.actions for t in world.train])
-            self.symbolizer = Symbolizer(action_symbols, random_state=seed).fit(actions)
-        if components and self.n_symbols is None:
-            observations = np.concatenate([t.observations for t in world.train])
-            if observations.shape[1] > components:
-                self.projection = PCA(components, random_state=seed).fit(observations)
+        self.symbolizer, self.projection = symbolizer, projection
 
     def trajectory(self, trajectory):
         actions, observations = trajectory.actions, trajectory.observations
@@ -132,6 +130,41 @@ class _Encoding:
         return _distribution(values, self.n_symbols)
 
 
+class Encodings:
+    """The encodings of one training set and seed; each k-means and PCA fitted once.
+
+    The candidates of a validation job share them (the arm's PCA of 30,000 depth images
+    takes seconds, more than a TPSR fit).
+    """
+
+    def __init__(self, world, seed):
+        self.world, self.seed, self._fitted = world, seed, {}
+
+    def __call__(self, one_hot_observations, action_symbols=None, components=None):
+        """The :class:`_Encoding` of the world with these settings."""
+        world, symbolizer, projection = self.world, None, None
+        if action_symbols and not world.discrete_actions:
+            symbolizer = self._fit(("symbols", action_symbols), self._symbolizer)
+        if components and not world.discrete_observations:
+            projection = self._fit(("components", components), self._projection)
+        return _Encoding(world, one_hot_observations, symbolizer, projection)
+
+    def _fit(self, key, fit):
+        if key not in self._fitted:
+            self._fitted[key] = fit(key[1])
+        return self._fitted[key]
+
+    def _symbolizer(self, n_symbols):
+        actions = np.concatenate([t.actions for t in self.world.train])
+        return Symbolizer(n_symbols, random_state=self.seed).fit(actions)
+
+    def _projection(self, components):
+        observations = np.concatenate([t.observations for t in self.world.train])
+        if observations.shape[1] <= components:
+            return None
+        return PCA(components, random_state=self.seed).fit(observations)
+
+
 class _ProtocolModel:
     """A model of the protocol (:mod:`psrcore.base`) with its encoding of the world."""
 
@@ -144,19 +177,16 @@ class _ProtocolModel:
         return self
 
     def run(self, segments):
-        predictions, states, restarted = [], [], []
+        """Every segment filtered from the initial state, all at once (the batched form)."""
         start = time.perf_counter()
-        for segment in segments:
-            predicted, visited, restarts = self.model.filter_predictors(
-                self.encoding.trajectory(segment),
-                {"prediction": self.options},
-                on_invalid="restart",
-                return_restarts=True,
-                return_states=True,
-            )
-            predictions.append(self.encoding.prediction(predicted["prediction"]))
-            states.append(visited)
-            restarted.append(restarts)
+        predicted, states, restarted = self.model.filter_predictors_many(
+            [self.encoding.trajectory(segment) for segment in segments],
+            {"prediction": self.options},
+            on_invalid="restart",
+            return_restarts=True,
+            return_states=True,
+        )
+        predictions = [self.encoding.prediction(values) for values in predicted["prediction"]]
         seconds = time.perf_counter() - start
         return Run(predictions, states if self.has_state else None, restarted, seconds)
 
@@ -246,7 +276,7 @@ class CountedFilter(ExactFilter):
         return self
 
 
-def _tpsr(world, features, params, seed):
+def _tpsr(world, features, params, seed, encodings):
     discrete = world.discrete_observations
     indicators = features == "delta"
     model = TPSR(
@@ -265,13 +295,11 @@ def _tpsr(world, features, params, seed):
         observation_bandwidth=params.get("observation_bandwidth"),
         random_state=seed,
     )
-    encoding = _Encoding(
-        world, False, params.get("action_symbols"), seed, params.get("observation_components")
-    )
+    encoding = encodings(False, params.get("action_symbols"), params.get("observation_components"))
     return _ProtocolModel(model, encoding)
 
 
-def _hsepsr(world, params, seed):
+def _hsepsr(world, params, seed, encodings):
     model = HSEPSR(
         rank=params["hsepsr_rank"],
         ridge=params.get("ridge", 1e-3),
@@ -280,7 +308,7 @@ def _hsepsr(world, params, seed):
         test_length=params.get("test_length", 1),
         random_state=seed,
     )
-    return _ProtocolModel(model, _Encoding(world, True, None, seed))
+    return _ProtocolModel(model, encodings(True))
 
 
 def _hsepsr_bandwidth(world):
@@ -290,31 +318,30 @@ def _hsepsr_bandwidth(world):
     return (action, observation)
 
 
-def fit_model(name, world, params, seed):
+def fit_model(name, world, params, seed, encodings=None):
     """Model ``name`` fitted to ``world.train`` (list of Trajectory); returns (model, seconds).
 
     ``params`` holds the world's model settings (rank, window, n_centers, ... see
-    config/README.md, ``compare``). Raises :class:`CannotRun` for a cell that cannot run.
+    config/README.md, ``compare``); ``encodings`` (:class:`Encodings` of ``world`` and
+    ``seed``) may be shared by several fits. Raises :class:`CannotRun` for a cell that
+    cannot run.
     """
     if name in POMDP_REFERENCES and world.domain is None:
         raise CannotRun(NO_MODEL)
+    encodings = Encodings(world, seed) if encodings is None else encodings
     if name in TPSR_FEATURES:
-        model = _tpsr(world, TPSR_FEATURES[name], params, seed)
+        model = _tpsr(world, TPSR_FEATURES[name], params, seed, encodings)
     elif name == "hsepsr":
-        model = _hsepsr(world, params, seed)
+        model = _hsepsr(world, params, seed, encodings)
     elif name == "kernel_regression":
         width = _ONE_HOT_BANDWIDTH if world.discrete_actions else "median"
         model = _ProtocolModel(
-            KernelRegression(bandwidth=width, random_state=seed),
-            _Encoding(world, True, None, seed),
-            has_state=False,
+            KernelRegression(bandwidth=width, random_state=seed), encodings(True), has_state=False
         )
     elif name == "nn":
-        model = _ProtocolModel(
-            NearestNeighbor(), _Encoding(world, True, None, seed), has_state=False
-        )
+        model = _ProtocolModel(NearestNeighbor(), encodings(True), has_state=False)
     elif name == "memoryless":
-        model = Memoryless(_Encoding(world, False, params.get("action_symbols"), seed))
+        model = Memoryless(encodings(False, params.get("action_symbols")))
     elif name == "exact":
         model = ExactFilter(world.domain, world.initial_belief)
     elif name == "counted":
