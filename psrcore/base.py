@@ -49,7 +49,7 @@ import numpy as np
 from psrcore.data import Trajectory, as_trajectory_list
 from psrcore.exceptions import InvalidStateError, UnseenActionError
 
-__all__ = ["ON_INVALID", "RESTARTABLE", "SequenceModel", "check_on_invalid"]
+__all__ = ["ON_INVALID", "RESTARTABLE", "BatchedSequenceModel", "SequenceModel", "check_on_invalid"]
 
 ON_INVALID = ("raise", "restart")
 RESTARTABLE = (InvalidStateError, UnseenActionError)
@@ -421,3 +421,76 @@ class SequenceModel(ABC):
                 f"states must have shape (n_sequences={n_sequences}, n_state), got {states.shape}"
             )
         return np.stack([self._check_state(state) for state in states])
+
+
+def _unpadded(values, lengths):
+    """Rows ``values[i, :lengths[i]]`` of a padded (n_sequences, n_steps, ...) array."""
+    return [values[i, :n] for i, n in enumerate(lengths)]
+
+
+class BatchedSequenceModel(SequenceModel):
+    """A model whose ``filter_many`` and ``filter_predictors_many`` step all sequences at once.
+
+    It implements one more hook, ``_filter_batch(trajectories, starts, predictors, restart,
+    keep_states)``: every sequence advanced one step at a time from its row of ``starts``
+    (with the restarts of :meth:`filter_predictors` where ``restart``), returning
+
+    * predictions: name -> (n_sequences, n_steps, n_features), NaN where a step restarted
+      before its prediction and after a sequence's end;
+    * the state after each sequence's last step, (n_sequences, n_state);
+    * the state after every step, (n_sequences, n_steps, n_state), if ``keep_states``
+      (else None);
+    * restarts, (n_sequences, n_steps) bool.
+
+    The model's ``_filter_batch`` states how far its results may differ from the
+    per-sequence loops.
+    """
+
+    @abstractmethod
+    def _filter_batch(self, trajectories, starts, predictors, restart, keep_states):
+        """(predictions, end states, states, restarts) of all sequences stepped at once."""
+
+    def filter_many(self, trajectories, *, on_invalid="raise", return_restarts=False):
+        """:meth:`filter` of every trajectory, all advancing one step at a time.
+
+        Returns
+        -------
+        states : list of ndarray of shape (n_steps_i, n_state)
+        restarted : list of ndarray of bool of shape (n_steps_i,)
+            Only if ``return_restarts``.
+        """
+        trajectories = as_trajectory_list(trajectories)
+        restart = check_on_invalid(on_invalid)
+        starts = self._start_states(None, len(trajectories))
+        _, _, states, restarts = self._filter_batch(trajectories, starts, {}, restart, True)
+        lengths = [len(t) for t in trajectories]
+        return _with_restarts(
+            _unpadded(states, lengths), _unpadded(restarts, lengths), return_restarts
+        )
+
+    def filter_predictors_many(
+        self,
+        trajectories,
+        predictors,
+        *,
+        states=None,
+        on_invalid="raise",
+        return_restarts=False,
+        return_states=False,
+    ):
+        """:meth:`filter_predictors` of every trajectory, all advancing one step at a time.
+
+        Parameters and returns are those of :meth:`SequenceModel.filter_predictors_many`;
+        one prior per step serves every predictor.
+        """
+        trajectories = as_trajectory_list(trajectories)
+        restart = check_on_invalid(on_invalid)
+        starts = self._start_states(states, len(trajectories))
+        predictions, ends, visited, restarts = self._filter_batch(
+            trajectories, starts, predictors, restart, return_states
+        )
+        lengths = [len(t) for t in trajectories]
+        predictions = {name: _unpadded(values, lengths) for name, values in predictions.items()}
+        ends = _unpadded(visited, lengths) if return_states else ends
+        restarts = _unpadded(restarts, lengths)
+        return (predictions, ends, restarts) if return_restarts else (predictions, ends)

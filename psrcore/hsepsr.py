@@ -88,7 +88,7 @@ from sklearn.utils.validation import check_is_fitted
 from threadpoolctl import ThreadpoolController
 
 from psrcore._hsepsr_batched import conjugate_gradient_many, map_argmax
-from psrcore.base import SequenceModel, check_on_invalid
+from psrcore.base import BatchedSequenceModel
 from psrcore.data import as_trajectory_list, stack_padded
 from psrcore.exceptions import InvalidStateError, UnseenActionError
 from psrcore.kernels import GaussianKernel, incomplete_cholesky, subsample_median_bandwidth
@@ -254,7 +254,7 @@ def _conjugate_gradient(matvec, rhs, tol=1e-10, max_iter=1000):
     return solution
 
 
-class HSEPSR(SequenceModel, BaseEstimator):
+class HSEPSR(BatchedSequenceModel, BaseEstimator):
     """Hilbert space embedding of a predictive state representation (paper 001).
 
     A model of the protocol of :mod:`psrcore.base`, split as filterpy splits a Kalman
@@ -577,84 +577,13 @@ class HSEPSR(SequenceModel, BaseEstimator):
         return prior
 
     # ------------------------------------------------------------ batches
-    def filter_many(self, trajectories, *, on_invalid="raise", return_restarts=False):
-        """:meth:`filter` of every trajectory, all advancing one step at a time.
-
-        The batched step of :meth:`filter_predictors_many` without predictions; the same
-        bound on the difference from per-sequence :meth:`filter` holds.
-
-        Returns
-        -------
-        states : list of ndarray of shape (n_steps_i, rank_)
-        restarted : list of ndarray of bool of shape (n_steps_i,)
-            Only if ``return_restarts``.
-        """
-        trajectories = as_trajectory_list(trajectories)
-        restart = check_on_invalid(on_invalid)
-        starts = self._start_states(None, len(trajectories))
-        _, _, states, restarts = self._filter_batch(trajectories, starts, {}, restart, True)
-        states = [states[i, : len(t)] for i, t in enumerate(trajectories)]
-        restarts = [restarts[i, : len(t)] for i, t in enumerate(trajectories)]
-        return (states, restarts) if return_restarts else states
-
-    def filter_predictors_many(
-        self,
-        trajectories,
-        predictors,
-        *,
-        states=None,
-        on_invalid="raise",
-        return_restarts=False,
-        return_states=False,
-    ):
-        """:meth:`filter_predictors` of every trajectory, all advancing one step at a time.
-
-        A step of the n sequences still running is a few matrix products: eqs. 18-19 one
-        (n, rank_) x (rank_, rank_) product and one kernel block of the actions against the
-        pivots; one prior per step serves every predictor (eq. 21, :meth:`_predict_many`:
-        "expected" one product with the cluster-mean observations, "map" one product of
-        all n priors against the training frames); eq. 20 one kernel block of the
-        observations and one conjugate-gradient iteration for all n systems at a time
-        (each on its own support, stopping as the per-step solve does).
-
-        From 16 sequences on, the products use the caller's BLAS threads (the per-step
-        path pins one).
-
-        Only the summation order differs from per-sequence :meth:`filter_predictors`; the
-        tests bound the difference. States: within 1e-9 (absolute; a state sums to 1) for
-        float64 observations; float32 observations (depth images) meet the pivots in
-        float32 kernels on both paths, whose different round-off leaves states within
-        1e-6 (2.7e-8 measured at T = 30,000, rank 1000, ``benchmarks/bench_hsepsr.py``).
-        Expected predictions: within 1e-6 of their scale (float64), 1e-5 relative
-        (float32). MAP: the same training frame, or one whose score is within 1e-5
-        (relative) of the per-step frame's, the round-off of the per-step float32 scores
-        (0.05% of the frames at T = 30,000).
-
-        Parameters and returns are those of
-        :meth:`psrcore.base.SequenceModel.filter_predictors_many`.
-        """
-        trajectories = as_trajectory_list(trajectories)
-        restart = check_on_invalid(on_invalid)
-        starts = self._start_states(states, len(trajectories))
-        predictions, ends, visited, restarts = self._filter_batch(
-            trajectories, starts, predictors, restart, return_states
-        )
-        predictions = {
-            name: [values[i, : len(t)] for i, t in enumerate(trajectories)]
-            for name, values in predictions.items()
-        }
-        if return_states:
-            ends = [visited[i, : len(t)] for i, t in enumerate(trajectories)]
-        restarts = [restarts[i, : len(t)] for i, t in enumerate(trajectories)]
-        return (predictions, ends, restarts) if return_restarts else (predictions, ends)
-
     def predict_sequence_many(self, states, actions, predictors):
         """:meth:`predict_sequence` from each state, all advancing one step at a time.
 
         Each step is eqs. 18-19 for all sequences still running and one prediction per
         predictor from that one prior (:meth:`_predict_many`); the next state is the prior
         (:meth:`_marginalise`). Differences from the per-sequence loop are bounded as in
-        :meth:`filter_predictors_many`.
+        :meth:`_filter_batch`.
 
         Returns
         -------
@@ -678,11 +607,28 @@ class HSEPSR(SequenceModel, BaseEstimator):
         }
 
     def _filter_batch(self, trajectories, starts, predictors, restart, keep_states):
-        """All sequences one step at a time: (predictions, end states, states, restarts).
+        """All sequences one step at a time (:class:`~psrcore.base.BatchedSequenceModel`).
 
-        Predictions are (n_sequences, n_steps, n_features) per predictor (NaN where a
-        step restarted or after a sequence's end); states (n_sequences, n_steps, rank_)
-        only if ``keep_states``; restarts (n_sequences, n_steps) bool.
+        A step of the n sequences still running is a few matrix products: eqs. 18-19 one
+        (n, rank_) x (rank_, rank_) product and one kernel block of the actions against the
+        pivots; one prior per step serves every predictor (eq. 21, :meth:`_predict_many`:
+        "expected" one product with the cluster-mean observations, "map" one product of
+        all n priors against the training frames); eq. 20 one kernel block of the
+        observations and one conjugate-gradient iteration for all n systems at a time
+        (each on its own support, stopping as the per-step solve does).
+
+        From 16 sequences on, the products use the caller's BLAS threads (the per-step
+        path pins one).
+
+        Only the summation order differs from per-sequence :meth:`filter_predictors`; the
+        tests bound the difference. States: within 1e-9 (absolute; a state sums to 1) for
+        float64 observations; float32 observations (depth images) meet the pivots in
+        float32 kernels on both paths, whose different round-off leaves states within
+        1e-6 (2.7e-8 measured at T = 30,000, rank 1000, ``benchmarks/bench_hsepsr.py``).
+        Expected predictions: within 1e-6 of their scale (float64), 1e-5 relative
+        (float32). MAP: the same training frame, or one whose score is within 1e-5
+        (relative) of the per-step frame's, the round-off of the per-step float32 scores
+        (0.05% of the frames at T = 30,000).
         """
         lengths = np.array([len(t) for t in trajectories])
         actions = stack_padded([t.actions for t in trajectories])

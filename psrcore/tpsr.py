@@ -46,7 +46,7 @@ import scipy.sparse.linalg
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
-from psrcore.base import SequenceModel, check_on_invalid
+from psrcore.base import BatchedSequenceModel
 from psrcore.data import as_trajectory_list, stack_padded, suffix_windows
 from psrcore.exceptions import InvalidStateError, UnseenActionError, UnseenObservationError
 from psrcore.features import (
@@ -113,7 +113,7 @@ def _padded(trajectories):
     ]
 
 
-class TPSR(SequenceModel, BaseEstimator):
+class TPSR(BatchedSequenceModel, BaseEstimator):
     """Transformed PSR learned with Alg. 1 of paper 000.
 
     Parameters
@@ -507,77 +507,21 @@ class TPSR(SequenceModel, BaseEstimator):
         return self._distribution(self.propagate(b, action))
 
     # ------------------------------------------------------------ batches
-    def filter_many(self, trajectories, *, on_invalid="raise", return_restarts=False):
-        """:meth:`filter` of every trajectory, all advancing one step at a time (eqs. 15-16).
-
-        The batched step of :meth:`filter_predictors_many` without predictions; the same
-        bound on the difference from the per-sequence loop holds.
-
-        Returns
-        -------
-        states : list of ndarray of shape (n_steps_i, rank_)
-        restarted : list of ndarray of bool of shape (n_steps_i,)
-            Only if ``return_restarts``.
-        """
-        trajectories = as_trajectory_list(trajectories)
-        starts = self._start_states(None, len(trajectories))
-        _, states, restarts = self._filter_batch(
-            trajectories, starts, {}, check_on_invalid(on_invalid)
-        )
-        states = [states[i, : len(t)] for i, t in enumerate(trajectories)]
-        restarts = [restarts[i, : len(t)] for i, t in enumerate(trajectories)]
-        return (states, restarts) if return_restarts else states
-
-    def filter_predictors_many(
-        self,
-        trajectories,
-        predictors,
-        *,
-        states=None,
-        on_invalid="raise",
-        return_restarts=False,
-        return_states=False,
-    ):
-        """:meth:`filter_predictors` of every trajectory, all advancing one step at a time.
+    def _filter_batch(self, trajectories, starts, predictors, restart, keep_states):
+        """All sequences one step at a time (:class:`~psrcore.base.BatchedSequenceModel`).
 
         The states of the sequences still running are one (n, rank_) matrix. A step is,
         per action of the batch, one product of its states with ``B_{a o_i}`` for every
         centre (the priors, (n, n_centres, rank_)), then for all n at once the prediction
         ``P(o_i | a, b) = b_inf^T B_{a o_i} b`` (normalised) and the update of eqs. 15-16.
         A step restarts as the per-step loop does: on an unseen action or a prior with no
-        positive centre (NaN prediction), or on a normaliser that is not positive (the
-        prediction is kept).
+        positive centre (NaN prediction; only with predictors), or on a normaliser that is
+        not positive (the prediction is kept).
 
-        Only the summation order differs from per-sequence :meth:`filter_predictors`: the
-        tests bound the difference by 1e-9 relative (states and predictions), except where
-        a normaliser within round-off of 0 decides a restart differently.
-
-        Parameters and returns are those of
-        :meth:`psrcore.base.SequenceModel.filter_predictors_many`.
-        """
-        trajectories = as_trajectory_list(trajectories)
-        starts = self._start_states(states, len(trajectories))
-        predictions, visited, restarts = self._filter_batch(
-            trajectories, starts, predictors, check_on_invalid(on_invalid)
-        )
-        lengths = [len(t) for t in trajectories]
-        predictions = {
-            name: [values[i, :n] for i, n in enumerate(lengths)]
-            for name, values in predictions.items()
-        }
-        if return_states:
-            ends = [visited[i, :n] for i, n in enumerate(lengths)]
-        else:
-            ends = np.array([visited[i, n - 1] if n else starts[i] for i, n in enumerate(lengths)])
-        restarts = [restarts[i, :n] for i, n in enumerate(lengths)]
-        return (predictions, ends, restarts) if return_restarts else (predictions, ends)
-
-    def _filter_batch(self, trajectories, starts, predictors, restart):
-        """All sequences one step at a time: (predictions, states, restarts).
-
-        Predictions are (n_sequences, n_steps, n_features) per predictor, NaN where a step
-        restarted before its prediction or after a sequence's end; states
-        (n_sequences, n_steps, rank_); restarts (n_sequences, n_steps) bool.
+        Only the summation order differs from the per-sequence :meth:`filter` and
+        :meth:`filter_predictors`: the tests bound the difference by 1e-9 relative (states
+        and predictions), except where a normaliser within round-off of 0 decides a restart
+        differently.
         """
         lengths = np.array([len(t) for t in trajectories])
         actions, observations = _padded(trajectories)
@@ -586,7 +530,8 @@ class TPSR(SequenceModel, BaseEstimator):
         predictions = {
             name: np.full((*shape, centre_vectors.shape[1]), np.nan) for name in predictors
         }
-        states, restarts = np.empty((*shape, self.rank_)), np.zeros(shape, dtype=bool)
+        states = np.empty((*shape, self.rank_)) if keep_states else None
+        restarts = np.zeros(shape, dtype=bool)
         b_start, current = self.initial_state(), starts.copy()
         for t in range(shape[1]):
             active = np.flatnonzero(lengths > t)
@@ -614,8 +559,10 @@ class TPSR(SequenceModel, BaseEstimator):
             current[active] = b_start
             good = norms > 0
             current[active[kept[good]]] = b_next[good] / norms[good, None]  # eq. 15
-            states[active, t], restarts[active, t] = current[active], failed
-        return predictions, states, restarts
+            restarts[active, t] = failed
+            if keep_states:
+                states[active, t] = current[active]
+        return predictions, current, states, restarts
 
     def _propagate_many(self, states, actions, restart):
         """Priors ``B_{a o_i} b`` of a batch, (n, n_centres, rank_), and the unseen mask.
