@@ -192,7 +192,7 @@ def filter_starts(model, pieces, n_steps, burn_in=0, predictors=HSEPSR_MODES):
     pieces in one product) and the update (eq. 20), over the first ``burn_in`` steps and then
     the rest. Results differ from a per-piece loop of ``filter_predictors`` only by
     summation order, within the bounds stated by
-    :meth:`psrcore.hsepsr.HSEPSR.filter_predictors_many`.
+    :meth:`psrcore.hsepsr.HSEPSR._filter_batch`.
 
     Parameters
     ----------
