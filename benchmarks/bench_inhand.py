@@ -13,6 +13,8 @@ closed loop of §V-C for each policy (``psrcore.experiments.inhand.POLICIES``) o
 point's TPSR: per push the simulation, the filter update and the policy (for ``informative``
 the mutual information of every push), plus value iteration once per goal. The random pushes
 above are the plain reference (simulation alone); target: <= 1 s per push, planning included.
+Value iteration alone is timed per paper goal on the same B-space beside the dense masked sum
+it replaced (``psrcore.planning._embedded_reference``).
 
 Usage: python benchmarks/bench_inhand.py --output results/bench/inhand.json
 """
@@ -32,6 +34,7 @@ from psrcore.experiments.inhand import (
     fit_point,
     read_point_chosen,
 )
+from psrcore.planning._embedded_reference import dense_value_iteration
 from psrcore.utils import limit_blas_threads, save_json
 
 TARGET_SECONDS_PER_ACTION = 1.0
@@ -122,6 +125,31 @@ def bench_closed_loop(params, fitted, embedded, max_steps, policy):
     }
 
 
+def bench_value_iteration(space, repeats=3):
+    """Value iteration for each paper goal: ``plan`` (pooled samples, one bincount a sweep)
+    beside the dense (A, n, k) masked sum it replaced, interleaved, best of ``repeats``."""
+    pooled, dense, difference = [], [], 0.0
+    for goal in PAPER_GOALS:
+        times = {"pooled": [], "dense": []}
+        for _ in range(repeats):
+            start = time.perf_counter()
+            space.plan(goal)
+            times["pooled"].append(time.perf_counter() - start)
+            start = time.perf_counter()
+            values, _ = dense_value_iteration(space, goal)
+            times["dense"].append(time.perf_counter() - start)
+        pooled.append(min(times["pooled"]))
+        dense.append(min(times["dense"]))
+        difference = max(difference, float(np.abs(space.values_ - values).max()))
+    return {
+        "embedded_states": len(space.states_),
+        "pooled_seconds_per_goal": float(np.mean(pooled)),
+        "dense_seconds_per_goal": float(np.mean(dense)),
+        "speedup": float(np.sum(dense) / np.sum(pooled)),
+        "max_abs_value_difference": difference,
+    }
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output", required=True, help="JSON file to write")
@@ -156,6 +184,7 @@ def main():
                 args.selection, args.plan_selection, point, args.tune, args.plan_tune
             )
             fitted, embedded = fit_point(trace, point, args.model, args.space, chosen)
+            result["value_iteration"] = bench_value_iteration(embedded)
             result["closed_loop"] = {
                 policy: bench_closed_loop(params, fitted, embedded, args.goals_max_steps, policy)
                 for policy in args.policies
@@ -166,6 +195,10 @@ def main():
         f" {REFERENCE_SETTING}: {result['reference']['seconds_per_action']:.3f} s,"
         f" {result['speedup_over_reference']:.2f}x"
     )
+    if "value_iteration" in result:
+        plan = result["value_iteration"]
+        pooled, dense = plan["pooled_seconds_per_goal"], plan["dense_seconds_per_goal"]
+        print(f"value iteration: {pooled * 1000:.1f} ms per goal, dense {dense * 1000:.1f} ms")
     for policy, loop in result.get("closed_loop", {}).items():
         print(f"closed loop {policy}: {loop['seconds_per_push']:.3f} s per push "
               f"({loop['planning_seconds_per_push'] * 1000:.1f} ms planning)")  # fmt: skip

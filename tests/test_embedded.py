@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from psrcore.planning._embedded_reference import dense_value_iteration
 from psrcore.planning.embedded import BeliefSpace
 
 LEFT, RIGHT = 0, 1
@@ -190,3 +191,45 @@ def test_bad_experience():
         space.plan(lambda labels: labels >= 4, [(10, RIGHT, 0)])
     with pytest.raises(ValueError, match="below n_actions=2"):
         space.plan(lambda labels: labels >= 4, [(0, 2, 0)])
+
+
+def _random_space(seed, n_states=400, n_actions=4, **params):
+    """Random embedded states, labels and transitions (a state's successor is a later one)."""
+    rng = np.random.default_rng(seed)
+    states = rng.normal(size=(n_states, 3))
+    labels = rng.uniform(-90, 90, size=n_states)
+    actions = rng.integers(-1, n_actions, size=n_states)
+    successors = np.where(actions >= 0, rng.integers(n_states, size=n_states), -1)
+    actions[actions.argmax()] = n_actions - 1  # every action index exists
+    space = BeliefSpace(n_neighbors=8, uncertainty_threshold=60.0, **params)
+    return space.embed(states, labels, actions, successors), rng
+
+
+@pytest.mark.parametrize("label_gap", [None, 30.0])
+def test_value_iteration_equals_the_dense_masked_sum(label_gap):
+    """plan's pooled samples give the values and Q of the dense (A, n, k) sum to 1e-12."""
+    space, rng = _random_space(0, transition_label_gap=label_gap)
+    experience = np.stack([rng.integers(400, size=50), rng.integers(4, size=50),
+                           rng.integers(400, size=50)], axis=1)  # fmt: skip
+    for goal_centre in (-60.0, 0.0, 45.0):
+        goal = lambda labels, c=goal_centre: np.abs(labels - c) < 15  # noqa: E731
+        for seen in (None, experience):
+            space.plan(goal, seen)
+            values, q = dense_value_iteration(space, goal, seen)
+            scale = np.abs(values).max()
+            np.testing.assert_allclose(space.values_, values, rtol=0, atol=1e-12 * scale)
+            np.testing.assert_array_equal(np.isfinite(space.q_values_), np.isfinite(q))
+            known = np.isfinite(q)
+            np.testing.assert_allclose(space.q_values_[known], q[known], rtol=0, atol=1e-12 * scale)
+
+
+def test_policy_ties_go_to_the_lowest_action_whatever_the_round_off():
+    space, _ = _random_space(1)
+    space.plan(lambda labels: labels > 60)
+    state = space.states_[0]
+    nearest = space._index.kneighbors(state[None], 80, return_distance=False)[0]
+    row = nearest[np.flatnonzero(np.isfinite(space.q_values_[nearest]).any(axis=1))[0]]
+    space.q_values_[row] = [5.0, 7.0, 7.0 + 1e-11, -np.inf]
+    assert space.policy(state) == 1  # within 1e-9 of the best: a tie, the lower action
+    space.q_values_[row] = [5.0, 7.0, 7.0 + 1e-6, -np.inf]
+    assert space.policy(state) == 2

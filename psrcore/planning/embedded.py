@@ -34,6 +34,8 @@ from psrcore.data import as_trajectory_list
 from psrcore.utils.io import load_npz, save_npz
 
 _ARRAYS = ("states", "labels", "actions", "successors")
+# Q values (reward units, |Q| <= 1000 / (1 - discount)) this close are equal for the policy
+_TIE_TOLERANCE = 1e-9
 _LOG = logging.getLogger(__name__)
 
 
@@ -242,25 +244,25 @@ class BeliefSpace:
         embedded-state indices; each one is pooled like a recorded transition of ``state``,
         by every state whose neighbourhood holds it (and, with ``transition_label_gap``,
         whose label is close enough). Repeated rows count as often as they occur.
+
+        Each pooled transition is one sample ``(bin (a, i), successor j)``: the neighbour
+        slots of i whose state took action a, then the experience. A sweep is one
+        ``bincount`` of ``V(j)`` over the bins, the sum of ``Q(i, a)``'s mean; it differs
+        from the dense (A, n, k) masked sum (``psrcore.planning._embedded_reference``) only
+        in summation order (the tests bound values and Q by 1e-12 relative).
         """
         if not 0 <= self.discount < 1:
             raise ValueError(f"discount={self.discount} must be in [0, 1)")
         reward, terminal = self.rewards(goal)
         n_states, n_actions = len(reward), self.n_actions_
-        # pooled transitions: successors of the neighbours that took each action
-        neighbour_actions = np.where(self._lends, self.actions_[self._neighbors], -1)  # (n, k)
-        neighbour_next = self.successors_[self._neighbors]  # (n, k)
-        masks = neighbour_actions[None] == np.arange(n_actions)[:, None, None]  # (A, n, k)
-        bins, lent_next = self._experience_samples(experience)
-        counts = masks.sum(axis=2) + np.bincount(bins, minlength=n_actions * n_states).reshape(
-            n_actions, n_states
-        )  # (A, n)
+        bins, successors = self._pooled_samples(experience)
+        n_bins = n_actions * n_states
+        counts = np.bincount(bins, minlength=n_bins).reshape(n_actions, n_states)
         available = counts > 0
         values = reward.copy()
         for _ in range(self.max_iterations):
-            lent = np.bincount(bins, values[lent_next], minlength=n_actions * n_states)
-            pooled = (masks * values[neighbour_next]).sum(axis=2) + lent.reshape(counts.shape)
-            expected = pooled / np.maximum(counts, 1)
+            pooled = np.bincount(bins, values[successors], minlength=n_bins)
+            expected = pooled.reshape(counts.shape) / np.maximum(counts, 1)
             q = np.where(available, reward + self.discount * expected, -np.inf)
             best = q.max(axis=0)
             new_values = np.where(terminal | ~available.any(axis=0), reward, best)
@@ -270,6 +272,20 @@ class BeliefSpace:
                 break
         self.values_, self.q_values_ = values, q.T
         return self
+
+    def _pooled_samples(self, experience):
+        """Flat (action, state) bins and successors of every pooled transition.
+
+        The recorded ones (each state's neighbour slots that lend a transition, in slot
+        order), then those of ``experience`` (:meth:`_experience_samples`).
+        """
+        n_states = len(self.states_)
+        neighbour_actions = np.where(self._lends, self.actions_[self._neighbors], -1)  # (n, k)
+        owners, slots = np.nonzero(neighbour_actions >= 0)
+        recorded = neighbour_actions[owners, slots] * n_states + owners
+        recorded_next = self.successors_[self._neighbors[owners, slots]]
+        lent, lent_next = self._experience_samples(experience)
+        return np.concatenate([recorded, lent]), np.concatenate([recorded_next, lent_next])
 
     def _experience_samples(self, experience):
         """Flat (action, state) bins and next states of every state each transition lends to."""
@@ -307,7 +323,9 @@ class BeliefSpace:
         """Greedy action of the ``policy_neighbors`` nearest embedded states with a known action.
 
         With one (the paper), the action is the argmax of the nearest state's Q; with more,
-        of their Q averaged per action over the states that know it. States at the end
+        of their Q averaged per action over the states that know it. Values within 1e-9
+        of the best are a tie, and a tie goes to the lowest action, whatever the summation
+        order of value iteration. States at the end
         of every sequence around them have no outgoing transition and are skipped.
         ``policy_neighbors`` overrides the parameter of the same name for this call.
         """
@@ -325,7 +343,11 @@ class BeliefSpace:
             raise ValueError(f"no action is known from the {n_candidates} states nearest to b")
         q, known = q[rows], known[rows]
         mean_q = np.where(known, q, 0.0).sum(axis=0) / np.maximum(known.sum(axis=0), 1)
-        return int(np.argmax(np.where(known.any(axis=0), mean_q, -np.inf)))
+        scores = np.where(known.any(axis=0), mean_q, -np.inf)
+        # Q values within _TIE_TOLERANCE of the best are a tie, which goes to the lowest
+        # action: exact ties are common (two pushes pooled from the same neighbours), and
+        # round-off must not decide them
+        return int(np.flatnonzero(scores >= scores.max() - _TIE_TOLERANCE)[0])
 
     # ------------------------------------------------------------ files
     def save(self, path):
