@@ -194,7 +194,7 @@ def test_bad_experience():
 
 
 def _random_space(seed, n_states=400, n_actions=4, **params):
-    """Random embedded states, labels and transitions (a state's successor is a later one)."""
+    """Random embedded states, labels, actions (-1: none) and successors."""
     rng = np.random.default_rng(seed)
     states = rng.normal(size=(n_states, 3))
     labels = rng.uniform(-90, 90, size=n_states)

@@ -195,7 +195,7 @@ def test_a_shared_training_set_scores_as_separate_fits():
     for name, rank in [("tpsr_rbf", 2), ("tpsr_rbf", 3), ("memoryless", 3)]:
         settings = {**params, "rank": rank}
         alone = _values(compare.evaluate_cell(name, world, settings, 0, world.test, KNN))
-        together = _values(compare.evaluate_cell(name, world, settings, 0, world.test, KNN, shared))
+        together = _values(shared.evaluate(name, settings, KNN))
         for metric in set(alone) - {"fit_seconds", "ms_per_step"}:
             np.testing.assert_array_equal(together[metric], alone[metric], err_msg=metric)
     # one k-means of the actions and one PCA serve every candidate

@@ -236,30 +236,33 @@ class TrainingSet:
             self._runs[key] = self.fit(model_name, params)[0].run(self.segments)
         return self._runs[key]
 
+    def evaluate(self, model_name, params, knn):
+        """Fit ``model_name`` on this training set and score it on the segments: tidy rows.
 
-def evaluate_cell(model_name, world, params, seed, segments, knn, training=None):
-    """Fit ``model_name`` on ``world.train`` and score it on ``segments``: tidy rows.
+        Returns a DataFrame ``[metric, value, reason]``, one row per metric of
+        :data:`METRICS`.
+        """
+        try:
+            model, fit_seconds = self.fit(model_name, params)
+        except CannotRun as error:
+            return _rows({name: (np.nan, str(error)) for name in METRICS})
+        except ValueError as error:  # e.g. a rank above the data's numerical rank
+            reason = f"fit failed: {type(error).__name__}: {error}"
+            return _rows({name: (np.nan, reason) for name in METRICS})
+        run = model.run(self.segments)
+        reference = run if model_name == "memoryless" else self.reference_run("memoryless", params)
+        exact = None if self.world.domain is None else self.reference_run("exact", params)
+        values = cell_metrics(run, reference, exact, self.segments, self.world, knn)
+        values["fit_seconds"] = (fit_seconds, "")
+        return _rows(values)
 
-    ``training`` (a :class:`TrainingSet` of the same world, seed and segments) shares the
-    encodings and reference runs between the cells that train on the same data.
-    Returns a DataFrame ``[metric, value, reason]``, one row per metric of :data:`METRICS`.
+
+def evaluate_cell(model_name, world, params, seed, segments, knn):
+    """Fit ``model_name`` on ``world.train`` with ``seed`` and score it on ``segments``.
+
+    One cell on its own (:meth:`TrainingSet.evaluate`); tidy rows ``[metric, value, reason]``.
     """
-    training = TrainingSet(world, seed, segments) if training is None else training
-    try:
-        model, fit_seconds = training.fit(model_name, params)
-    except CannotRun as error:
-        return _rows({name: (np.nan, str(error)) for name in METRICS})
-    except ValueError as error:  # e.g. a rank above the data's numerical rank
-        reason = f"fit failed: {type(error).__name__}: {error}"
-        return _rows({name: (np.nan, reason) for name in METRICS})
-    run = model.run(segments)
-    reference = run if model_name == "memoryless" else training.reference_run("memoryless", params)
-    exact = None
-    if world.domain is not None:
-        exact = training.reference_run("exact", params)
-    values = cell_metrics(run, reference, exact, segments, world, knn)
-    values["fit_seconds"] = (fit_seconds, "")
-    return _rows(values)
+    return TrainingSet(world, seed, segments).evaluate(model_name, params, knn)
 
 
 def point_model_params(point, params, chosen):
@@ -285,11 +288,7 @@ def run_validation(world, point, params, knn, tune, seeds, train_sizes):
         ]
         for candidate in candidates:
             settings = point_model_params(point, params, candidate)
-            per_seed = [
-                evaluate_cell(point["model"], training.world, settings, training.seed,
-                              world.validation, knn, training)
-                for training in shared
-            ]  # fmt: skip
+            per_seed = [training.evaluate(point["model"], settings, knn) for training in shared]
             values = np.mean([rows["value"].to_numpy(dtype=float) for rows in per_seed], axis=0)
             columns = {**DECLARATION.table_point(point), "train_size": train_size, **candidate}
             tables.append(

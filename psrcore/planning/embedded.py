@@ -224,6 +224,12 @@ class BeliefSpace:
         order = np.argsort(members, kind="stable")
         self._lenders = owners[order]
         self._lender_starts = np.searchsorted(members[order], np.arange(n_states + 1))
+        # the recorded pooled transitions as (action, state) bins and successors, in slot
+        # order: the neighbour slots of each state whose state took an action and lends it
+        lent_actions = np.where(self._lends, self.actions_[self._neighbors], -1)  # (n, k)
+        rows, columns = np.nonzero(lent_actions >= 0)
+        self._recorded_bins = lent_actions[rows, columns] * n_states + rows
+        self._recorded_next = self.successors_[self._neighbors[rows, columns]]
         return self
 
     # ------------------------------------------------------------ planning
@@ -276,16 +282,14 @@ class BeliefSpace:
     def _pooled_samples(self, experience):
         """Flat (action, state) bins and successors of every pooled transition.
 
-        The recorded ones (each state's neighbour slots that lend a transition, in slot
-        order), then those of ``experience`` (:meth:`_experience_samples`).
+        The recorded ones (from :meth:`embed`), then those of ``experience``
+        (:meth:`_experience_samples`).
         """
-        n_states = len(self.states_)
-        neighbour_actions = np.where(self._lends, self.actions_[self._neighbors], -1)  # (n, k)
-        owners, slots = np.nonzero(neighbour_actions >= 0)
-        recorded = neighbour_actions[owners, slots] * n_states + owners
-        recorded_next = self.successors_[self._neighbors[owners, slots]]
         lent, lent_next = self._experience_samples(experience)
-        return np.concatenate([recorded, lent]), np.concatenate([recorded_next, lent_next])
+        return (
+            np.concatenate([self._recorded_bins, lent]),
+            np.concatenate([self._recorded_next, lent_next]),
+        )
 
     def _experience_samples(self, experience):
         """Flat (action, state) bins and next states of every state each transition lends to."""
