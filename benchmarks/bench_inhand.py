@@ -16,6 +16,12 @@ above are the plain reference (simulation alone); target: <= 1 s per push, plann
 Value iteration alone is timed per paper goal on the same B-space beside the dense masked sum
 it replaced (``psrcore.planning._embedded_reference``).
 
+With ``--time-steps`` it weighs a coarser plant time step against fidelity: a world at the
+finest of them drives ``--fidelity-actions`` random pushes, and before each push every other
+world is put in its state (``InHandWorld.snapshot``/``restore``) and takes the same push; per
+time step it records the seconds per push and how far the turn of the marker and the haptic
+observation fall from the finest world's (today's 2 ms among them shows the present error).
+
 Usage: python benchmarks/bench_inhand.py --output results/bench/inhand.json
 """
 
@@ -88,6 +94,47 @@ def bench_actions(settings, seed, n_actions):
             "actions_histogram": np.bincount(actions, minlength=N_ACTIONS).tolist(),
         }
     return timings
+
+
+def bench_time_steps(seed, n_actions, time_steps):
+    """Same states, same pushes at each plant time step; the finest is the reference.
+
+    Returns per time step (str of seconds) ``seconds_per_action`` and, against the finest,
+    the absolute turn difference (deg: mean, 95th percentile, max) and the mean absolute
+    observation difference relative to the mean absolute observation.
+    """
+    time_steps = sorted(time_steps)
+    worlds = {step: InHandWorld(InHandParams(seed=seed, time_step=step)) for step in time_steps}
+    reference = worlds[time_steps[0]]
+    actions = np.random.default_rng(seed).integers(N_ACTIONS, size=n_actions)
+    walls = {step: np.empty(n_actions) for step in time_steps}
+    turns = {step: np.empty(n_actions) for step in time_steps}
+    observations = {step: [] for step in time_steps}
+    for index, action in enumerate(actions):
+        state, before = reference.snapshot(), reference.marker_angle_deg()
+        for step in time_steps[::-1]:  # the reference last: the others start from its state
+            world = worlds[step]
+            world.restore(state)
+            start = time.perf_counter()
+            observation, _ = world.step(int(action))
+            walls[step][index] = time.perf_counter() - start
+            turns[step][index] = world.marker_angle_deg() - before
+            observations[step].append(observation)
+    exact = np.asarray(observations[time_steps[0]])
+    result = {}
+    for step in time_steps:
+        turn_error = np.abs(turns[step] - turns[time_steps[0]])
+        observation_error = np.abs(np.asarray(observations[step]) - exact).mean()
+        result[str(step)] = {
+            "seconds_per_action": float(walls[step].mean()),
+            "speedup_over_finest": float(walls[time_steps[0]].sum() / walls[step].sum()),
+            "mean_abs_turn_deg": float(np.abs(turns[time_steps[0]]).mean()),
+            "turn_error_mean_deg": float(turn_error.mean()),
+            "turn_error_p95_deg": float(np.percentile(turn_error, 95)),
+            "turn_error_max_deg": float(turn_error.max()),
+            "observation_relative_error": float(observation_error / np.abs(exact).mean()),
+        }
+    return {"n_actions": n_actions, "reference_time_step_s": time_steps[0], "per_step": result}
 
 
 class _TimedWorld:
@@ -165,6 +212,9 @@ def main():
     parser.add_argument("--plan-tune", type=json.loads, default={}, help="JSON: inhand.plan_tune")
     parser.add_argument("--policies", nargs="*", default=[])
     parser.add_argument("--goals-max-steps", type=int, default=5)
+    parser.add_argument("--time-steps", type=float, nargs="*", default=[],
+                        help="plant time steps to weigh (s), the finest the reference")  # fmt: skip
+    parser.add_argument("--fidelity-actions", type=int, default=60)
     args = parser.parse_args()
     params = InHandParams(seed=args.seed)
     with limit_blas_threads(1):
@@ -177,6 +227,10 @@ def main():
             "speedup_over_reference": timings["reference"]["seconds_per_action"]
             / timings["default"]["seconds_per_action"],
         }
+        if args.time_steps:
+            result["time_steps"] = bench_time_steps(
+                args.seed, args.fidelity_actions, args.time_steps
+            )
         if args.train:
             trace = [t for path in args.train for t in load_trajectories(path)]
             point = {**args.point, "variant": "selected"}
@@ -199,6 +253,10 @@ def main():
         plan = result["value_iteration"]
         pooled, dense = plan["pooled_seconds_per_goal"], plan["dense_seconds_per_goal"]
         print(f"value iteration: {pooled * 1000:.1f} ms per goal, dense {dense * 1000:.1f} ms")
+    for step, row in result.get("time_steps", {}).get("per_step", {}).items():
+        error, worst = row["turn_error_mean_deg"], row["turn_error_max_deg"]
+        print(f"time step {step} s: {row['seconds_per_action']:.3f} s per push, turn within"
+              f" {error:.3f} deg (max {worst:.2f})")  # fmt: skip
     for policy, loop in result.get("closed_loop", {}).items():
         print(f"closed loop {policy}: {loop['seconds_per_push']:.3f} s per push "
               f"({loop['planning_seconds_per_push'] * 1000:.1f} ms planning)")  # fmt: skip

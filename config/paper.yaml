@@ -79,6 +79,8 @@ inhand:
   bench:
     actions: 10
     goals_max_steps: 5   # per goal in the timed closed loops
+    time_steps: [0.001, 0.002, 0.003]   # today's 3 ms beside the 2 ms before and a 1 ms world
+    fidelity_actions: 60
 
 srl:
   seeds: [0, 1, 2, 3, 4]

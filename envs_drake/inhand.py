@@ -433,6 +433,30 @@ class InHandWorld:
         """The plant's mutable context inside the running simulation."""
         return self._plant_context
 
+    def snapshot(self):
+        """The world's physical state as one array: the simulation time (discrete updates fall
+        on multiples of the time step), the plant's positions and velocities and the gripper's
+        set point. :meth:`restore` puts this or another world of the same model (any plant
+        settings, e.g. another time step) in it."""
+        state = self.handles.plant.GetPositionsAndVelocities(self._plant_context)
+        return np.concatenate([[self._root_context.get_time()], state, self._set_point])
+
+    def restore(self, snapshot):
+        """Put the world in the state of :meth:`snapshot`; the step count and ``rng`` stay."""
+        plant = self.handles.plant
+        n_plant = plant.num_positions() + plant.num_velocities()
+        snapshot = np.asarray(snapshot, dtype=float)
+        if snapshot.shape != (1 + n_plant + len(self._set_point),):
+            raise ValueError(
+                f"snapshot has shape {snapshot.shape}; expected "
+                f"({1 + n_plant + len(self._set_point)},) from InHandWorld.snapshot()"
+            )
+        self._root_context.SetTime(snapshot[0])
+        plant.SetPositionsAndVelocities(self._plant_context, snapshot[1 : 1 + n_plant])
+        self._set_point[:] = snapshot[1 + n_plant :]
+        self._command(0.0)
+        self._simulator.Initialize()
+
     def marker_angle_deg(self):
         """True marker angle relative to the gripper: of z_M from x_G towards z_G, degrees."""
         axis_G = self._X_GM().rotation().matrix()[:, 2]

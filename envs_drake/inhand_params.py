@@ -24,9 +24,15 @@ ACTUATED_JOINTS = ("x_slider", "lift", "tilt")
 
 
 def default_plant_config():
-    """The in-hand plant (drake.md): SAP, hydroelastic pads with point fallback, 2 ms steps."""
+    """The in-hand plant (drake.md): SAP, hydroelastic pads with point fallback, 3 ms steps.
+
+    3 ms since issue 18 (was 2 ms): from the same states, 100 random pushes turn the marker
+    within 0.076 deg on average (max 0.72) of a 1 ms world, against 0.039 (max 0.74) at 2 ms,
+    the haptic moments within 0.6% (0.4%), in two thirds of the wall time
+    (``benchmarks/bench_inhand.py --time-steps``).
+    """
     return MultibodyPlantConfig(
-        time_step=2e-3,
+        time_step=3e-3,
         discrete_contact_approximation="sap",
         contact_model="hydroelastic_with_fallback",
     )

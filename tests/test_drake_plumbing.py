@@ -35,13 +35,13 @@ def test_model_path_names_the_models_folder():
 
 def test_nested_overrides_reach_the_built_plant():
     params = InHandParams(
-        plant={"time_step": 3e-3},
+        plant={"time_step": 4e-3},
         gains={"lift": {"p": 900.0}},
         contact={"pad_friction": 0.7, "table_hydroelastic_modulus": 4e6},
     )
     handles = build_inhand_world(params)
     plant = handles.plant
-    assert plant.time_step() == 3e-3 == params.time_step
+    assert plant.time_step() == 4e-3 == params.time_step
     assert plant.get_contact_model() == ContactModel.kHydroelasticWithFallback  # world default
     lift = plant.GetJointActuatorByName("lift", handles.gripper).get_controller_gains()
     assert (lift.p, lift.d) == (900.0, 40.0)  # d keeps its default
@@ -54,7 +54,7 @@ def test_nested_overrides_reach_the_built_plant():
         relaxation = inspector.GetProximityProperties(geometry_id).GetProperty(
             "material", "relaxation_time"
         )
-        assert relaxation == 3e-3  # the time step by default
+        assert relaxation == 4e-3  # the time step by default
 
     arm = build_wam_world(WamParams(plant={"time_step": 1e-3}, **SMALL_IMAGE)).plant
     assert arm.time_step() == 1e-3
@@ -69,8 +69,8 @@ def test_contact_parameters_change_the_simulation():
 
 
 def test_flat_time_step_is_the_plant_time_step():
-    flat, nested = InHandParams(time_step=3e-3), InHandParams(plant={"time_step": 3e-3})
-    assert flat == nested and flat.plant.time_step == 3e-3
+    flat, nested = InHandParams(time_step=4e-3), InHandParams(plant={"time_step": 4e-3})
+    assert flat == nested and flat.plant.time_step == 4e-3
     assert dataclasses.replace(flat, time_step=1e-3).time_step == 1e-3
     assert WamParams(time_step=1e-3) == WamParams(plant={"time_step": 1e-3})
     config = MultibodyPlantConfig(time_step=1e-3, discrete_contact_approximation="lagged")

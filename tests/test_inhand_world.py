@@ -205,6 +205,21 @@ def test_bad_params_name_the_field(field, value):
         InHandParams(**{field: value})
 
 
+def test_a_restored_snapshot_continues_like_the_original():
+    # Drake is deterministic: a fresh world put in another's state takes the same push alike
+    original = InHandWorld(InHandParams(seed=1, **FAST))
+    original.reset(30.0)
+    original.step(0)
+    copy = InHandWorld(InHandParams(seed=2, **FAST))
+    copy.restore(original.snapshot())
+    assert copy.marker_angle_deg() == original.marker_angle_deg()
+    observations = [world.step(4)[0] for world in (original, copy)]
+    np.testing.assert_array_equal(observations[1], observations[0])
+    assert copy.marker_angle_deg() == original.marker_angle_deg()
+    with pytest.raises(ValueError, match="snapshot has shape"):
+        copy.restore(original.snapshot()[:-1])
+
+
 def test_bad_action_is_rejected(world):
     with pytest.raises(ValueError, match="action=6"):
         world.step(6)

@@ -2,6 +2,7 @@
 
 import os
 
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
@@ -80,6 +81,11 @@ def test_all_targets_built(tiny_run):
     assert (results / "figures" / "compare_heatmap.png").read_bytes()[:4] == b"\x89PNG"
     bench = yaml.safe_load((results / "bench" / "arcube_planner.json").read_text())
     assert bench["greedy_mi"]["max_abs_gain_difference_bits"] < 1e-9
+    fidelity = yaml.safe_load((results / "bench" / "inhand.json").read_text())["time_steps"]
+    assert fidelity["reference_time_step_s"] == 0.004
+    rows = fidelity["per_step"]
+    assert set(rows) == {"0.004", "0.005"} and rows["0.004"]["turn_error_max_deg"] == 0.0
+    assert all(np.isfinite(list(row.values())).all() for row in rows.values())
     assert not list(results.rglob("*.tmp*"))
     umask = os.umask(0o022)
     os.umask(umask)

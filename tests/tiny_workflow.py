@@ -117,7 +117,12 @@ TINY = {
         },
         "goals_max_steps": 2,
         "figures": {"rank": 3, "n_windows": 28, "seed": 0},
-        "bench": {"actions": 2, "goals_max_steps": 1},
+        "bench": {
+            "actions": 2,
+            "goals_max_steps": 1,
+            "time_steps": [0.004, 0.005],
+            "fidelity_actions": 2,
+        },
     },
     "srl": {
         "seeds": [0],

@@ -117,6 +117,8 @@ rule bench_inhand:
             "--plan-tune": json.dumps(INHAND_PLAN_TUNE),
             "--policies": INHAND["policies"],
             "--goals-max-steps": INHAND["bench"]["goals_max_steps"],
+            "--time-steps": INHAND["bench"].get("time_steps", []),
+            "--fidelity-actions": INHAND["bench"].get("fidelity_actions", 60),
         },
     script:
         "../scripts/bench.py"

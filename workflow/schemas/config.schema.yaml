@@ -325,6 +325,12 @@ properties:
         properties:
           actions: {$ref: "#/$defs/positive_int"}
           goals_max_steps: {$ref: "#/$defs/positive_int"}
+          time_steps:
+            type: array
+            minItems: 2
+            uniqueItems: true
+            items: {type: number, exclusiveMinimum: 0, maximum: 0.01}
+          fidelity_actions: {$ref: "#/$defs/positive_int"}
 
   srl:
     type: object
