@@ -79,7 +79,7 @@ inhand:
   bench:
     actions: 10
     goals_max_steps: 5   # per goal in the timed closed loops
-    time_steps: [0.001, 0.002, 0.003]   # today's 3 ms beside the 2 ms before and a 1 ms world
+    time_steps: [0.001, 0.002, 0.003]   # today's 2 ms beside a 1 ms world and 3 ms
     fidelity_actions: 60
 
 srl:

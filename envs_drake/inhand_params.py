@@ -24,15 +24,16 @@ ACTUATED_JOINTS = ("x_slider", "lift", "tilt")
 
 
 def default_plant_config():
-    """The in-hand plant (drake.md): SAP, hydroelastic pads with point fallback, 3 ms steps.
+    """The in-hand plant (drake.md): SAP, hydroelastic pads with point fallback, 2 ms steps.
 
-    3 ms since issue 18 (was 2 ms): from the same states, 100 random pushes turn the marker
-    within 0.076 deg on average (max 0.72) of a 1 ms world, against 0.039 (max 0.74) at 2 ms,
-    the haptic moments within 0.6% (0.4%), in two thirds of the wall time
-    (``benchmarks/bench_inhand.py --time-steps``).
+    3 ms would take two thirds of the wall time and, from the same states, turns the marker
+    within 0.09 deg on average (max 0.72) of a 1 ms world, against 0.05 (max 0.74) at 2 ms
+    (``benchmarks/bench_inhand.py --time-steps``); but a paper-scale in-hand run at 3 ms moved
+    the RBF filtering error from 6.6 [6.4, 6.8] to 8.6 [7.9, 9.3] deg, beyond the seed-to-seed
+    spread (README, issue 18), so the world keeps 2 ms.
     """
     return MultibodyPlantConfig(
-        time_step=3e-3,
+        time_step=2e-3,
         discrete_contact_approximation="sap",
         contact_model="hydroelastic_with_fallback",
     )
