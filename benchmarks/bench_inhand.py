@@ -31,7 +31,7 @@ import time
 
 import numpy as np
 
-from envs_drake.inhand import N_ACTIONS, InHandParams, InHandWorld
+from envs_drake.inhand import N_ACTIONS, InHandParams, InHandWorld, _wrap_degrees
 from psrcore.data import load_trajectories
 from psrcore.experiments.inhand import (
     PAPER_GOALS,
@@ -99,9 +99,10 @@ def bench_actions(settings, seed, n_actions):
 def bench_time_steps(seed, n_actions, time_steps):
     """Same states, same pushes at each plant time step; the finest is the reference.
 
-    Returns per time step (str of seconds) ``seconds_per_action`` and, against the finest,
-    the absolute turn difference (deg: mean, 95th percentile, max) and the mean absolute
-    observation difference relative to the mean absolute observation.
+    Returns the finest world's mean absolute turn and, per time step (str of seconds),
+    ``seconds_per_action`` and, against the finest, the absolute turn difference (deg: mean,
+    95th percentile, max) and the mean absolute observation difference relative to the mean
+    absolute observation.
     """
     time_steps = sorted(time_steps)
     worlds = {step: InHandWorld(InHandParams(seed=seed, time_step=step)) for step in time_steps}
@@ -118,7 +119,7 @@ def bench_time_steps(seed, n_actions, time_steps):
             start = time.perf_counter()
             observation, _ = world.step(int(action))
             walls[step][index] = time.perf_counter() - start
-            turns[step][index] = world.marker_angle_deg() - before
+            turns[step][index] = _wrap_degrees(world.marker_angle_deg() - before)
             observations[step].append(observation)
     exact = np.asarray(observations[time_steps[0]])
     result = {}
@@ -128,13 +129,17 @@ def bench_time_steps(seed, n_actions, time_steps):
         result[str(step)] = {
             "seconds_per_action": float(walls[step].mean()),
             "speedup_over_finest": float(walls[time_steps[0]].sum() / walls[step].sum()),
-            "mean_abs_turn_deg": float(np.abs(turns[time_steps[0]]).mean()),
             "turn_error_mean_deg": float(turn_error.mean()),
             "turn_error_p95_deg": float(np.percentile(turn_error, 95)),
             "turn_error_max_deg": float(turn_error.max()),
             "observation_relative_error": float(observation_error / np.abs(exact).mean()),
         }
-    return {"n_actions": n_actions, "reference_time_step_s": time_steps[0], "per_step": result}
+    return {
+        "n_actions": n_actions,
+        "reference_time_step_s": time_steps[0],
+        "mean_abs_turn_deg": float(np.abs(turns[time_steps[0]]).mean()),
+        "per_step": result,
+    }
 
 
 class _TimedWorld:

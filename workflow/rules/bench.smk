@@ -118,7 +118,7 @@ rule bench_inhand:
             "--policies": INHAND["policies"],
             "--goals-max-steps": INHAND["bench"]["goals_max_steps"],
             "--time-steps": INHAND["bench"].get("time_steps", []),
-            "--fidelity-actions": INHAND["bench"].get("fidelity_actions", 60),
+            "--fidelity-actions": INHAND["bench"].get("fidelity_actions", []),
         },
     script:
         "../scripts/bench.py"
