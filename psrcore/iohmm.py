@@ -6,10 +6,10 @@ An IO-HMM is a discrete POMDP without rewards whose parameters are learned: the 
 = P(z | s', a)``. The hidden state ``s_t`` is reached by taking ``a_t`` from ``s_{t-1}`` and
 ``o_t`` is drawn from ``O[a_t, s_t]``; ``s_{-1}`` is drawn from ``start``.
 
-Fitting is Baum-Welch (Rabiner 1989) with every matrix indexed by the step's action: the
-scaled forward pass (eqs. 18-21 with the scaling of Section V-A), the scaled backward pass
-(eqs. 23-25), the posteriors gamma (eq. 27) and xi (eq. 37) and the re-estimation of eqs.
-39-40 summed per action. Filtering is the exact Bayes filter of the fitted model.
+Fitting is Baum-Welch (:mod:`psrcore.baum_welch`, Rabiner 1989) with every matrix indexed
+by the step's action, started either from random parameters or, by default, from a model
+grown by state splits and improved by split-merge moves (:mod:`psrcore.split_merge`).
+Filtering is the exact Bayes filter of the fitted model.
 
 References
 ----------
@@ -25,14 +25,13 @@ import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
+from psrcore import baum_welch, split_merge
 from psrcore.base import BatchedSequenceModel
 from psrcore.data import as_trajectory_list
 from psrcore.exceptions import InvalidStateError, UnseenActionError, UnseenObservationError
 from psrcore.utils.random import check_random_state
 
 __all__ = ["IOHMM"]
-
-_SIDE_BY_SIDE = 64  # (action, state) pairs up to which _by_action makes one wide product
 
 
 def _check_number(value, name, low, kind=numbers.Integral, optional=False):
@@ -77,159 +76,30 @@ def _check_symbols(values, name, known, error):
     return values
 
 
-def _padded(pieces, pad_action):
-    """Time-major (n_steps, n_sequences) actions, observations and mask of the real steps.
-
-    Steps past a sequence's end take ``pad_action``, which :func:`_extended` makes a no-op.
-    """
-    lengths = np.array([len(piece[0]) for piece in pieces])
-    valid = np.arange(lengths.max())[:, None] < lengths
-    actions = np.full(valid.shape, pad_action, dtype=np.int64)
-    observations = np.zeros(valid.shape, dtype=np.int64)
-    actions.T[valid.T] = np.concatenate([piece[0] for piece in pieces])  # sequence by sequence
-    observations.T[valid.T] = np.concatenate([piece[1] for piece in pieces])
-    return actions, observations, valid
+def _random_fit(model, batch, n_states, rng):
+    """EM from Dirichlet(1) draws (uniform on each simplex): parameters and history."""
+    start = rng.dirichlet(np.ones(n_states))
+    T = rng.dirichlet(np.ones(n_states), size=(batch.n_actions, n_states))
+    O = rng.dirichlet(np.ones(batch.n_observations), size=(batch.n_actions, n_states))
+    return baum_welch.em((start, T, O), batch, model.max_iter, model.tol, model.pseudo_count)
 
 
-def _chunks(trajectories, chunk_length):
-    """(actions, observations) pieces of at most ``chunk_length`` steps of each trajectory."""
-    pieces = []
-    for trajectory in trajectories:
-        cuts = range(chunk_length, len(trajectory), chunk_length)
-        pieces += zip(
-            np.split(trajectory.actions, cuts), np.split(trajectory.observations, cuts), strict=True
-        )
-    return pieces
+def _split_fit(model, batch, n_states, rng):
+    """Growth by splits, then EM and split-merge moves: parameters and history."""
+    grown = split_merge.grow(batch, n_states, rng, model.move_iter, model.tol, model.pseudo_count)
+    return split_merge.split_merge(
+        grown,
+        batch,
+        rng,
+        model.n_merge_candidates,
+        model.move_iter,
+        model.max_iter,
+        model.tol,
+        model.pseudo_count,
+    )
 
 
-def _extended(T, O, batch):
-    """T with the identity appended as the padding action, and each step's O[a_t, :, o_t]."""
-    T_ext = np.concatenate([T, np.eye(T.shape[1])[None]])
-    O_ext = np.concatenate([O, np.ones((1, *O.shape[1:]))])
-    return T_ext, O_ext.transpose(0, 2, 1)[batch.actions, batch.observations]
-
-
-def _by_action(vectors, matrices, batch, t):
-    """Row i is ``vectors[i] @ matrices[a_i]`` for the actions ``a_i`` of step ``t``.
-
-    Few (action, state) pairs: one product with all the matrices side by side, keeping each
-    row's block; otherwise one product per action on its rows (faster from ~64 pairs on).
-    """
-    n_actions, n_states, _ = matrices.shape
-    if n_actions * n_states <= _SIDE_BY_SIDE:
-        wide = vectors @ matrices.transpose(1, 0, 2).reshape(n_states, -1)
-        return wide.reshape(len(vectors), n_actions, -1)[batch.rows, batch.actions[t]]
-    order, bounds = batch.step_order[t], batch.step_bounds[t]
-    result = np.empty_like(vectors)
-    for action, matrix in enumerate(matrices):
-        if bounds[action] < bounds[action + 1]:
-            rows = order[bounds[action] : bounds[action + 1]]
-            result[rows] = vectors[rows] @ matrix
-    return result
-
-
-def _forward(T_ext, start, emissions, batch):
-    """Scaled forward pass: alpha (n_steps + 1, n, n_states), row 0 s_{-1}; scale (n_steps, n).
-
-    ``scale[t] = P(o_t | a_<=t, o_<t)``, the sum that normalises alpha_t (Rabiner's c_t is
-    its inverse), so log P(o | a) = sum_t log scale[t] (eq. 103).
-    """
-    alpha = np.empty((len(emissions) + 1, *emissions.shape[1:]))
-    scale = np.empty(emissions.shape[:2])
-    alpha[0] = start
-    with np.errstate(divide="ignore", invalid="ignore"):
-        for t in range(len(emissions)):
-            # alpha_t(s') = sum_s alpha_{t-1}(s) T[a_t, s, s'] O[a_t, s', o_t]  (eq. 20)
-            joint = _by_action(alpha[t], T_ext, batch, t) * emissions[t]
-            scale[t] = joint.sum(axis=1)
-            alpha[t + 1] = joint / scale[t][:, None]
-    return alpha, scale
-
-
-def _backward(T_ext, emissions, batch, scale):
-    """Scaled backward pass: beta (n_steps + 1, n, n_states), row 0 for s_{-1}."""
-    beta = np.empty((len(emissions) + 1, *emissions.shape[1:]))
-    beta[-1] = 1.0  # eq. 24
-    T_transposed = T_ext.transpose(0, 2, 1)
-    for t in range(len(emissions) - 1, -1, -1):
-        # beta_{t-1}(s) = sum_s' T[a_t, s, s'] O[a_t, s', o_t] beta_t(s') / scale_t  (eq. 25)
-        weighted = emissions[t] * beta[t + 1] / scale[t][:, None]
-        beta[t] = _by_action(weighted, T_transposed, batch, t)
-    return beta
-
-
-def _forward_backward(T, O, start, batch):
-    """Scaled alpha, beta (n_steps + 1, n, n_states) and scale (n_steps, n) of a batch.
-
-    ``gamma = alpha * beta`` is P(s_{t-1} | all steps) in row t (eq. 27, the scaling makes
-    the denominator 1) and ``xi_t(s, s') = alpha[t](s) T[a_t, s, s'] O[a_t, s', o_t]
-    beta[t + 1](s') / scale[t]`` (eq. 37).
-    """
-    T_ext, emissions = _extended(T, O, batch)
-    alpha, scale = _forward(T_ext, start, emissions, batch)
-    return alpha, _backward(T_ext, emissions, batch, scale), scale, emissions
-
-
-class _Batch:
-    """Padded pieces, each step's sequences sorted by action, the real steps by (a, o)."""
-
-    def __init__(self, pieces, n_actions, n_observations):
-        self.actions, self.observations, self.valid = _padded(pieces, n_actions)
-        self.rows = np.arange(len(pieces))
-        self.step_order = np.argsort(self.actions, axis=1, kind="stable")
-        per_action = (self.actions[..., None] == np.arange(n_actions + 1)).sum(axis=1)
-        self.step_bounds = np.pad(np.cumsum(per_action, axis=1), ((0, 0), (1, 0)))
-        key = (self.actions * n_observations + self.observations).ravel()
-        real = np.flatnonzero(self.valid.ravel())
-        self.order = real[np.argsort(key[real], kind="stable")]
-        sorted_keys = key[self.order]
-        self.keys, self.key_starts = np.unique(sorted_keys, return_index=True)
-        self.action_bounds = np.searchsorted(sorted_keys, np.arange(n_actions + 1) * n_observations)
-
-
-def _e_step(params, batch):
-    """Training log-likelihood and expected counts (start, T, O) under ``params``."""
-    start, T, O = params
-    n_actions, n_states, n_observations = O.shape
-    alpha, beta, scale, emissions = _forward_backward(T, O, start, batch)
-    log_likelihood = float(np.log(scale[batch.valid]).sum())
-    start_counts = (alpha[0] * beta[0]).sum(axis=0)  # gamma of s_{-1}, summed over chunks
-    previous = alpha[:-1].reshape(-1, n_states).take(batch.order, axis=0)
-    emissions *= beta[1:] / scale[..., None]  # the right-hand factor of xi (eq. 37)
-    following = emissions.reshape(-1, n_states).take(batch.order, axis=0)
-    T_counts = np.zeros_like(T)
-    for action in range(n_actions):  # sum over t with a_t = a of xi_t (eqs. 37, 39)
-        steps = slice(*batch.action_bounds[action : action + 2])
-        T_counts[action] = T[action] * (previous[steps].T @ following[steps])
-    alpha *= beta
-    gamma = alpha[1:].reshape(-1, n_states).take(batch.order, axis=0)
-    O_counts = np.zeros((n_actions * n_observations, n_states))
-    O_counts[batch.keys] = np.add.reduceat(gamma, batch.key_starts)  # numerator of eq. 40c
-    O_counts = O_counts.reshape(n_actions, n_observations, n_states).transpose(0, 2, 1)
-    return log_likelihood, (start_counts, T_counts, O_counts)
-
-
-def _m_step(counts, pseudo_count):
-    """Eqs. 40a-c with ``pseudo_count`` added to every count; an empty row becomes uniform."""
-    params = []
-    for count in counts:
-        count, uniform = count + pseudo_count, np.full_like(count, 1.0 / count.shape[-1])
-        total = count.sum(axis=-1, keepdims=True)
-        params.append(np.divide(count, total, out=uniform, where=total > 0))
-    return tuple(params)
-
-
-def _em(params, batch, max_iter, tol, pseudo_count):
-    """EM from ``params``: the final parameters and the log-likelihood of every iterate."""
-    log_likelihood, counts = _e_step(params, batch)
-    history = [log_likelihood]
-    for _ in range(max_iter):
-        params = _m_step(counts, pseudo_count)
-        log_likelihood, counts = _e_step(params, batch)
-        history.append(log_likelihood)
-        if history[-1] - history[-2] <= tol * abs(history[-2]):
-            break
-    return params, np.array(history)
+_INITS = {"random": _random_fit, "split": _split_fit}
 
 
 class IOHMM(BatchedSequenceModel, BaseEstimator):
@@ -238,22 +108,37 @@ class IOHMM(BatchedSequenceModel, BaseEstimator):
     Long trajectories are cut into chunks of ``chunk_length`` steps and all chunks run
     forward-backward at once, one time step at a time. Every chunk starts from ``start_``:
     chunking treats each chunk start as a fresh draw from ``start_``, an approximation to
-    the single long sequence (exact when the chunks are whole trajectories). EM runs from
-    ``n_restarts`` random Dirichlet initialisations and keeps the best final fit.
+    the single long sequence (exact when the chunks are whole trajectories).
+
+    Each of the ``n_restarts`` fits starts from ``init``: ``"split"`` grows the model from
+    one state, each time splitting the state whose split gains most after ``move_iter`` EM
+    iterations (:func:`psrcore.split_merge.grow`), then runs EM and split-merge moves over
+    the ``n_merge_candidates`` most overlapping pairs while they raise the likelihood
+    (:func:`psrcore.split_merge.split_merge`); ``"random"`` runs EM from random Dirichlet
+    parameters. The fit with the best final training likelihood is kept.
 
     Parameters
     ----------
     n_states : int
         Number of hidden states, >= 1.
-    n_restarts : int, default=5
-        Number of EM runs from random initialisations, >= 1.
+    n_restarts : int, default=1
+        Number of fits (each from its own random draws), >= 1.
+    init : {"split", "random"}, default="split"
+        How each fit starts. On cheese (100k steps, the known 11 states) eight random
+        starts end at training log-likelihoods of -13,652 to -7,065 nats and distances to
+        the exact filter of 0.038-0.097 of memoryless's; ``"split"`` reaches -3,429, the
+        optimum EM finds from the true parameters, and 0.0015 (:mod:`psrcore.split_merge`).
     max_iter : int, default=300
-        Maximum number of EM iterations (M-steps) per restart, >= 1.
+        Maximum number of iterations (M-steps) of each full EM run, >= 1.
     tol : float, default=1e-6
         EM stops once an iteration raises the training log-likelihood by no more than
         ``tol`` times its absolute value. On tiger (100k steps, the known 2 states) 1e-4
         stopped EM on a plateau at 4.4x the counted reference's distance to the exact
         filter; 1e-6 reaches 1.6x in 3.5x the time (1e-8: 1.4x in 11x).
+    move_iter : int, default=10
+        Maximum EM iterations after each trial split or split-merge move (``"split"``), >= 1.
+    n_merge_candidates : int, default=2
+        Most overlapping state pairs tried as merges in each split-merge round, >= 1.
     chunk_length : int, default=200
         Steps per chunk of the batched forward-backward, >= 1.
     pseudo_count : float, default=1e-3
@@ -275,13 +160,14 @@ class IOHMM(BatchedSequenceModel, BaseEstimator):
     action_counts_ : ndarray of shape (n_actions,)
         Training steps of each action; an action with none is unseen when filtering.
     log_likelihood_ : float
-        Final training log-likelihood (nats, over the chunks) of the best restart.
+        Final training log-likelihood (nats, over the chunks) of the best fit.
     log_likelihoods_ : ndarray of shape (n_restarts,)
-        Final training log-likelihood of each restart.
+        Final training log-likelihood of each fit.
     log_likelihood_history_ : ndarray of shape (n_iter_ + 1,)
-        The best restart's log-likelihood at its initialisation and after each M-step.
+        The log-likelihood of the best fit's last full EM run, at its start and after each
+        M-step.
     n_iter_ : int
-        EM iterations of the best restart.
+        Iterations of that EM run.
 
     Notes
     -----
@@ -293,9 +179,12 @@ class IOHMM(BatchedSequenceModel, BaseEstimator):
     def __init__(
         self,
         n_states,
-        n_restarts=5,
+        n_restarts=1,
+        init="split",
         max_iter=300,
         tol=1e-6,
+        move_iter=10,
+        n_merge_candidates=2,
         chunk_length=200,
         pseudo_count=1e-3,
         random_state=None,
@@ -304,8 +193,11 @@ class IOHMM(BatchedSequenceModel, BaseEstimator):
     ):
         self.n_states = n_states
         self.n_restarts = n_restarts
+        self.init = init
         self.max_iter = max_iter
         self.tol = tol
+        self.move_iter = move_iter
+        self.n_merge_candidates = n_merge_candidates
         self.chunk_length = chunk_length
         self.pseudo_count = pseudo_count
         self.random_state = random_state
@@ -322,8 +214,10 @@ class IOHMM(BatchedSequenceModel, BaseEstimator):
     def fit(self, trajectories, y=None):
         """Fit T_, O_ and start_ by EM on the chunks of ``trajectories``; returns self."""
         n_states = _check_number(self.n_states, "n_states", 1)
-        for name in ("n_restarts", "max_iter", "chunk_length"):
+        for name in ("n_restarts", "max_iter", "move_iter", "n_merge_candidates", "chunk_length"):
             _check_number(getattr(self, name), name, 1)
+        if self.init not in _INITS:
+            raise ValueError(f"init={self.init!r} must be one of {sorted(_INITS)}")
         for name in ("tol", "pseudo_count"):
             _check_number(getattr(self, name), name, 0, kind=numbers.Real)
         rng = check_random_state(self.random_state)
@@ -332,13 +226,10 @@ class IOHMM(BatchedSequenceModel, BaseEstimator):
         n_actions = self._alphabet_size("n_actions", actions)
         observations = np.concatenate([t.observations for t in trajectories])
         n_observations = self._alphabet_size("n_observations", observations)
-        batch = _Batch(_chunks(trajectories, self.chunk_length), n_actions, n_observations)
-        fits = []
-        for _ in range(self.n_restarts):  # Dirichlet(1) draws: uniform on each simplex
-            start = rng.dirichlet(np.ones(n_states))
-            T = rng.dirichlet(np.ones(n_states), size=(n_actions, n_states))
-            O = rng.dirichlet(np.ones(n_observations), size=(n_actions, n_states))
-            fits.append(_em((start, T, O), batch, self.max_iter, self.tol, self.pseudo_count))
+        batch = baum_welch.Batch(
+            baum_welch.chunks(trajectories, self.chunk_length), n_actions, n_observations
+        )
+        fits = [_INITS[self.init](self, batch, n_states, rng) for _ in range(self.n_restarts)]
         self.log_likelihoods_ = np.array([history[-1] for _, history in fits])
         best = int(np.argmax(self.log_likelihoods_))
         (self.start_, self.T_, self.O_), self.log_likelihood_history_ = fits[best]
@@ -357,9 +248,10 @@ class IOHMM(BatchedSequenceModel, BaseEstimator):
         for trajectory in trajectories:
             self._check_actions(trajectory.actions)
             self._check_observations(trajectory.observations)
-        batch = _Batch([(t.actions, t.observations) for t in trajectories], *self.O_.shape[::2])
-        T_ext, emissions = _extended(self.T_, self.O_, batch)
-        scale = _forward(T_ext, self.start_, emissions, batch)[1][batch.valid]
+        batch = baum_welch.Batch(
+            [(t.actions, t.observations) for t in trajectories], *self.O_.shape[::2]
+        )
+        scale = baum_welch.step_likelihoods(self.T_, self.O_, self.start_, batch)
         return float(np.log(scale).sum()) if (scale > 0).all() else -np.inf
 
     def observation_distribution(self, state, action):
@@ -423,7 +315,7 @@ class IOHMM(BatchedSequenceModel, BaseEstimator):
         if any(predictors.values()):
             raise TypeError(f"IOHMM predictions take no options, got {predictors}")
         pieces = [(t.actions, t.observations) for t in _discrete(trajectories)]
-        actions, observations, valid = _padded(pieces, len(self.T_))
+        actions, observations, valid = baum_welch.padded(pieces, len(self.T_))
         shape = valid.T.shape
         predictions = {name: np.full((*shape, self.O_.shape[2]), np.nan) for name in predictors}
         states = np.full((*shape, len(self.start_)), np.nan) if keep_states else None

@@ -301,7 +301,7 @@ def _iohmm(world, params, seed, encodings):
     encoding = _count_encoding(params, encodings)
     settings = {
         "n_states": _iohmm_states(world, params.get("n_states", "known")),
-        "n_restarts": params.get("n_restarts", 5),
+        "n_restarts": params.get("n_restarts", 1),
         "n_observations": encoding.n_model_symbols,
     }
     return ProtocolModel(make_estimator("iohmm", settings, seed), encoding)

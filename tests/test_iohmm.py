@@ -10,11 +10,12 @@ from pomdp import RandomPOMDP
 from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
 
-from psrcore import iohmm
+from psrcore import baum_welch
 from psrcore.base import SequenceModel
 from psrcore.data import Trajectory
 from psrcore.exceptions import InvalidStateError, UnseenActionError, UnseenObservationError
-from psrcore.iohmm import IOHMM, _Batch, _e_step, _forward_backward
+from psrcore.baum_welch import Batch, e_step, forward_backward
+from psrcore.iohmm import IOHMM
 
 # a hand-made 3-state, 2-action, 2-observation IO-HMM with every entry positive
 START = np.array([0.5, 0.3, 0.2])
@@ -30,7 +31,7 @@ ACTIONS, OBSERVATIONS = np.array([0, 1, 1, 0, 1]), np.array([1, 0, 1, 1, 0])
 
 def _hand_made():
     """An IOHMM fitted on a little data (both actions seen), then given T, O and START."""
-    model = IOHMM(3, n_restarts=1, max_iter=1, random_state=0)
+    model = IOHMM(3, init="random", max_iter=1, random_state=0)
     model.fit(Trajectory(ACTIONS, OBSERVATIONS))
     model.T_, model.O_, model.start_ = T.copy(), O.copy(), START.copy()
     return model
@@ -70,7 +71,7 @@ def test_score_filter_and_predictions_equal_brute_force_path_sums():
 
 @pytest.mark.parametrize("side_by_side", [64, 0])  # both kinds of product in _by_action
 def test_posteriors_and_expected_counts_equal_brute_force_marginals(monkeypatch, side_by_side):
-    monkeypatch.setattr(iohmm, "_SIDE_BY_SIDE", side_by_side)
+    monkeypatch.setattr(baum_welch, "_SIDE_BY_SIDE", side_by_side)
     paths = _path_sums(ACTIONS, OBSERVATIONS, len(ACTIONS))
     total = sum(paths.values())
     gamma, xi = np.zeros((6, 3)), np.zeros((5, 3, 3))  # gamma row t is s_{t-1}
@@ -79,15 +80,15 @@ def test_posteriors_and_expected_counts_equal_brute_force_marginals(monkeypatch,
         xi[np.arange(5), path[:-1], path[1:]] += p / total
     # a second, shorter piece checks that padded steps count for nothing
     pieces = [(ACTIONS, OBSERVATIONS), (ACTIONS[:2], OBSERVATIONS[:2])]
-    batch = _Batch(pieces, 2, 2)
-    alpha, beta, scale, _ = _forward_backward(T, O, START, batch)
+    batch = Batch(pieces, 2, 2)
+    alpha, beta, scale, _ = forward_backward(T, O, START, batch)
     np.testing.assert_allclose((alpha * beta)[:, 0], gamma, rtol=1e-12)
     for t, (a, o) in enumerate(zip(ACTIONS, OBSERVATIONS, strict=True)):
         xi_t = alpha[t, 0, :, None] * T[a] * O[a, :, o] * beta[t + 1, 0] / scale[t, 0]  # eq. 37
         np.testing.assert_allclose(xi_t, xi[t], rtol=1e-12)
     short = _path_sums(ACTIONS, OBSERVATIONS, 2)
     short_total = sum(short.values())
-    log_likelihood, (start_counts, T_counts, O_counts) = _e_step((START, T, O), batch)
+    log_likelihood, (start_counts, T_counts, O_counts) = e_step((START, T, O), batch)
     assert log_likelihood == pytest.approx(np.log(total) + np.log(short_total))
     expected_T, expected_O, expected_start = np.zeros_like(T), np.zeros_like(O), gamma[0].copy()
     for t, (a, o) in enumerate(zip(ACTIONS, OBSERVATIONS, strict=True)):
@@ -112,7 +113,7 @@ def pomdp_data():
 @pytest.mark.parametrize("pseudo_count", [0.0, 1e-3])
 def test_em_never_decreases_the_training_log_likelihood(pomdp_data, pseudo_count):
     _, train = pomdp_data
-    model = IOHMM(3, n_restarts=1, max_iter=40, tol=0, pseudo_count=pseudo_count, random_state=3)
+    model = IOHMM(3, init="random", max_iter=40, tol=0, pseudo_count=pseudo_count, random_state=3)
     model.fit(Trajectory(train.actions[:5000], train.observations[:5000]))
     history = model.log_likelihood_history_
     assert len(history) == model.n_iter_ + 1 > 20
@@ -122,7 +123,7 @@ def test_em_never_decreases_the_training_log_likelihood(pomdp_data, pseudo_count
 
 def test_em_stops_on_a_small_relative_improvement(pomdp_data):
     _, train = pomdp_data
-    model = IOHMM(3, n_restarts=1, max_iter=500, tol=1e-3, random_state=0).fit(train)
+    model = IOHMM(3, init="random", max_iter=500, tol=1e-3, random_state=0).fit(train)
     history = model.log_likelihood_history_
     relative = np.diff(history) / np.abs(history[:-1])
     assert model.n_iter_ < 500 and relative[-1] <= 1e-3 and (relative[:-1] > 1e-3).all()
@@ -130,11 +131,11 @@ def test_em_stops_on_a_small_relative_improvement(pomdp_data):
 
 def test_m_step_adds_the_pseudo_count_and_fills_empty_rows():
     counts = (np.array([2.0, 0.0]), np.array([[[1.0, 3.0], [0.0, 0.0]]]), np.ones((1, 2, 3)))
-    start, T, O = iohmm._m_step(counts, 0.5)
+    start, T, O = baum_welch.m_step(counts, 0.5)
     np.testing.assert_allclose(start, [2.5 / 3, 0.5 / 3])
     np.testing.assert_allclose(T, [[[1.5 / 5, 3.5 / 5], [0.5, 0.5]]])
     np.testing.assert_allclose(O, np.full((1, 2, 3), 1 / 3))
-    np.testing.assert_allclose(iohmm._m_step(counts, 0.0)[1], [[[0.25, 0.75], [0.5, 0.5]]])
+    np.testing.assert_allclose(baum_welch.m_step(counts, 0.0)[1], [[[0.25, 0.75], [0.5, 0.5]]])
 
 
 def test_whole_trajectory_chunks_give_the_exact_log_likelihood(pomdp_data):
@@ -144,6 +145,7 @@ def test_whole_trajectory_chunks_give_the_exact_log_likelihood(pomdp_data):
         Trajectory(train.actions[-300:], train.observations[-300:]),
     ]
     model = IOHMM(3, n_restarts=2, max_iter=5, chunk_length=1000, random_state=0).fit(pieces)
+    assert len(model.log_likelihoods_) == 2
     assert model.log_likelihood_ == pytest.approx(model.score(pieces), rel=1e-10)
     assert model.log_likelihood_ == model.log_likelihoods_.max()
     for attribute in ("T_", "O_", "start_"):
@@ -235,11 +237,13 @@ def test_protocol_steps_and_observation_distribution():
 def test_same_random_state_gives_the_same_fit(pomdp_data):
     _, train = pomdp_data
     short = Trajectory(train.actions[:2000], train.observations[:2000])
-    fits = [IOHMM(3, n_restarts=2, max_iter=10, random_state=7).fit(short) for _ in range(2)]
-    np.testing.assert_array_equal(fits[0].T_, fits[1].T_)
-    np.testing.assert_array_equal(fits[0].log_likelihoods_, fits[1].log_likelihoods_)
-    other = IOHMM(3, n_restarts=2, max_iter=10, random_state=8).fit(short)
-    assert not np.array_equal(other.T_, fits[0].T_)
+    for init in ("split", "random"):
+        fits = [IOHMM(3, n_restarts=2, init=init, max_iter=10, random_state=7) for _ in range(2)]
+        fits = [model.fit(short) for model in fits]
+        np.testing.assert_array_equal(fits[0].T_, fits[1].T_)
+        np.testing.assert_array_equal(fits[0].log_likelihoods_, fits[1].log_likelihoods_)
+        other = IOHMM(3, n_restarts=2, init=init, max_iter=10, random_state=8).fit(short)
+        assert not np.array_equal(other.T_, fits[0].T_)
 
 
 def test_clone_and_get_params():
@@ -248,8 +252,11 @@ def test_clone_and_get_params():
     assert params == {
         "n_states": 4,
         "n_restarts": 2,
+        "init": "split",
         "max_iter": 300,
         "tol": 1e-3,
+        "move_iter": 10,
+        "n_merge_candidates": 2,
         "chunk_length": 200,
         "pseudo_count": 1e-3,
         "random_state": 1,
@@ -268,6 +275,9 @@ def test_clone_and_get_params():
         ({"n_restarts": 0}, ValueError, "n_restarts=0 must be >= 1"),
         ({"max_iter": True}, TypeError, "max_iter=True must be an integer"),
         ({"chunk_length": 0}, ValueError, "chunk_length=0 must be >= 1"),
+        ({"move_iter": 0}, ValueError, "move_iter=0 must be >= 1"),
+        ({"n_merge_candidates": 1.5}, TypeError, "n_merge_candidates=1.5 must be an integer"),
+        ({"init": "kmeans"}, ValueError, r"init='kmeans' must be one of \['random', 'split'\]"),
         ({"tol": -1.0}, ValueError, "tol=-1.0 must be >= 0"),
         ({"pseudo_count": "a"}, TypeError, "pseudo_count='a' must be a real number"),
         ({"random_state": -1}, ValueError, "random_state=-1 must be >= 0"),

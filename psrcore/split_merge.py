@@ -1,0 +1,150 @@
+"""Fitting an IO-HMM past EM's local optima: growth by state splits, then split-merge moves.
+
+EM from random starts ends in local optima on near-deterministic domains: on cheese (11
+states, 100k steps) eight random Dirichlet starts end at training log-likelihoods of
+-13,652 to -7,065 nats, against -3,429 for EM started from the true parameters. Two moves
+change the model's structure instead of its numbers:
+
+- a **split** (:func:`split_state`) copies a state: the copy has the original's outgoing
+  transitions and observation law, slightly jittered, and every transition into the
+  state is shared between the two at random; EM then pulls the copies apart.
+- a **merge** (:func:`merge_states`) joins two states into one whose laws are the
+  occupancy-weighted averages of theirs and which receives the transitions into both.
+
+:func:`grow` builds the model from one state by splits, each time keeping the split whose
+short EM run (``move_iter`` iterations) reaches the highest likelihood: successive state
+splitting (Ostendorf & Singer 1997). :func:`split_merge` then tries the split-merge moves
+of Ueda et al. (2000): merge one of the ``n_merge_candidates`` pairs whose posteriors
+overlap most (their merge criterion, the inner product of the two states' posterior
+sequences, here normalised by the two states' norms), split any state, and keep the best
+move after full EM if it raises the likelihood. On cheese the growth and one move reach -3,429
+(the truth-started optimum) and on shuttle (8 states) the growth alone -35,800 (the same).
+
+References
+----------
+M. Ostendorf and H. Singer, "HMM topology design using maximum likelihood successive state
+splitting", Computer Speech and Language 11(1), 17-41 (1997).
+N. Ueda, R. Nakano, Z. Ghahramani and G. E. Hinton, "SMEM algorithm for mixture models",
+Neural Computation 12(9), 2109-2128 (2000).
+"""
+
+# ruff: noqa: E741  (O is the observation matrix, the papers' symbol)
+import numpy as np
+
+from psrcore import baum_welch
+
+__all__ = ["grow", "merge_states", "split_merge", "split_state"]
+
+
+def _jittered(rows, rng):
+    """``rows`` (distributions on the last axis) times uniform [0.8, 1.2] draws, renormalised."""
+    rows = rows * rng.uniform(0.8, 1.2, size=rows.shape)
+    return rows / rows.sum(axis=-1, keepdims=True)
+
+
+def split_state(params, state, rng):
+    """``params`` with ``state`` split into itself and a new last state.
+
+    Each transition into ``state`` (per action and source state) goes to the original with
+    a share drawn uniformly from [0.3, 0.7] and to the copy with the rest. The copy leaves
+    and emits as the original does, each probability times a factor drawn uniformly from
+    [0.8, 1.2], renormalised. Without that jitter the copies are a saddle EM barely leaves:
+    on tiger (10k steps) the grown 2-state model stays at the 1-state likelihood (-6,931
+    nats, against -6,758 with it). Transitions into the pair sum to those into ``state``.
+    """
+    start, T, O = params
+    n_actions, n_states, _ = T.shape
+    grown = np.zeros((n_actions, n_states + 1, n_states + 1))
+    grown[:, :n_states, :n_states] = T
+    grown[:, n_states, :n_states] = _jittered(T[:, state], rng)
+    into = grown[:, :, state].copy()
+    share = rng.uniform(0.3, 0.7, size=into.shape)
+    grown[:, :, state], grown[:, :, n_states] = into * share, into * (1.0 - share)
+    start = np.append(start, start[state] / 2.0)
+    start[state] /= 2.0
+    return start, grown, np.concatenate([O, _jittered(O[:, state : state + 1], rng)], axis=1)
+
+
+def merge_states(params, keep, drop, occupancy):
+    """``params`` with state ``drop`` merged into ``keep`` (then removed).
+
+    The merged state leaves and emits as the ``occupancy``-weighted average of the two
+    (occupancy: expected visits of each state) and receives the transitions into both.
+    """
+    start, T, O = (array.copy() for array in params)
+    weights = occupancy[[keep, drop]] / occupancy[[keep, drop]].sum()
+    T[:, keep] = weights[0] * T[:, keep] + weights[1] * T[:, drop]
+    O[:, keep] = weights[0] * O[:, keep] + weights[1] * O[:, drop]
+    T[:, :, keep] += T[:, :, drop]
+    start[keep] += start[drop]
+    kept = np.delete(np.arange(len(start)), drop)
+    return start[kept], T[:, kept][:, :, kept], O[:, kept]
+
+
+def _best_split(params, batch, rng, n_iter, tol, pseudo_count):
+    """The best of the EM runs (at most ``n_iter`` iterations) from a split of each state."""
+    best = None
+    for state in range(len(params[0])):
+        fitted, history = baum_welch.em(
+            split_state(params, state, rng), batch, n_iter, tol, pseudo_count
+        )
+        if best is None or history[-1] > best[1]:
+            best = fitted, history[-1]
+    return best
+
+
+def grow(batch, n_states, rng, move_iter, tol, pseudo_count):
+    """Parameters with ``n_states`` states grown from one by the best split at each size.
+
+    One state is the memoryless model (the M-step of one state's counts); each split is
+    chosen among all states by the likelihood after at most ``move_iter`` EM iterations
+    (fewer if one raises it by no more than ``tol`` relative).
+    """
+    n_actions, n_observations = batch.n_actions, batch.n_observations
+    one_state = (np.ones(1), np.ones((n_actions, 1, 1)), np.ones((n_actions, 1, n_observations)))
+    params = baum_welch.m_step(baum_welch.e_step(one_state, batch)[1], pseudo_count)
+    while len(params[0]) < n_states:
+        params = _best_split(params, batch, rng, move_iter, tol, pseudo_count)[0]
+    return params
+
+
+def _merge_candidates(params, batch, n_candidates):
+    """The ``n_candidates`` state pairs whose posteriors overlap most, and the occupancies.
+
+    Overlap of (i, j): sum_t gamma_t(i) gamma_t(j) / sqrt(sum_t gamma_t(i)^2 sum_t
+    gamma_t(j)^2), the merge criterion of Ueda et al. (2000, eq. 3.1) normalised.
+    """
+    gamma = baum_welch.state_posteriors(params, batch)
+    inner = gamma.T @ gamma
+    norms = np.sqrt(np.diag(inner))
+    overlap = inner / np.outer(norms, norms)
+    first, second = np.triu_indices(len(inner), k=1)
+    order = np.argsort(-overlap[first, second], kind="stable")[:n_candidates]
+    return list(zip(first[order], second[order], strict=True)), gamma.sum(axis=0)
+
+
+def split_merge(params, batch, rng, n_merge_candidates, move_iter, max_iter, tol, pseudo_count):
+    """Full EM from ``params``, then split-merge moves while one raises the likelihood.
+
+    A move merges one of the ``n_merge_candidates`` most overlapping pairs and splits any
+    state of the merged model; the best move after ``move_iter`` iterations gets full EM
+    (``max_iter``, ``tol``) and is kept if its likelihood beats the current one by more
+    than ``tol`` relative; at most ``n_states`` moves are made. Returns the
+    parameters and the log-likelihood history of their last full EM run.
+    """
+    params, history = baum_welch.em(params, batch, max_iter, tol, pseudo_count)
+    n_states = len(params[0])
+    for _ in range(n_states if n_states > 1 else 0):  # one state has nothing to merge
+        pairs, occupancy = _merge_candidates(params, batch, n_merge_candidates)
+        moves = [
+            _best_split(
+                merge_states(params, *pair, occupancy), batch, rng, move_iter, tol, pseudo_count
+            )  # fmt: skip
+            for pair in pairs
+        ]
+        moved = max(moves, key=lambda move: move[1])[0]
+        moved, moved_history = baum_welch.em(moved, batch, max_iter, tol, pseudo_count)
+        if moved_history[-1] - history[-1] <= tol * abs(history[-1]):
+            break
+        params, history = moved, moved_history
+    return params, history
