@@ -12,9 +12,9 @@ from sklearn.exceptions import NotFittedError
 
 from psrcore import baum_welch
 from psrcore.base import SequenceModel
+from psrcore.baum_welch import Batch, e_step, forward_backward
 from psrcore.data import Trajectory
 from psrcore.exceptions import InvalidStateError, UnseenActionError, UnseenObservationError
-from psrcore.baum_welch import Batch, e_step, forward_backward
 from psrcore.iohmm import IOHMM
 
 # a hand-made 3-state, 2-action, 2-observation IO-HMM with every entry positive
