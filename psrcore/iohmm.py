@@ -86,7 +86,7 @@ def _random_fit(model, batch, n_states, rng):
 
 def _split_fit(model, batch, n_states, rng):
     """Growth by splits, then EM and split-merge moves: parameters and history."""
-    grown = split_merge.grow(batch, n_states, rng, model.move_iter, model.tol, model.pseudo_count)
+    grown = split_merge.grow(batch, n_states, rng, model.move_iter, model.pseudo_count)
     return split_merge.split_merge(
         grown,
         batch,

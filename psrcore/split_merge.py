@@ -45,12 +45,18 @@ def _jittered(rows, rng):
 def split_state(params, state, rng):
     """``params`` with ``state`` split into itself and a new last state.
 
-    Each transition into ``state`` (per action and source state) goes to the original with
-    a share drawn uniformly from [0.3, 0.7] and to the copy with the rest. The copy leaves
-    and emits as the original does, each probability times a factor drawn uniformly from
-    [0.8, 1.2], renormalised. Without that jitter the copies are a saddle EM barely leaves:
-    on tiger (10k steps) the grown 2-state model stays at the 1-state likelihood (-6,931
-    nats, against -6,758 with it). Transitions into the pair sum to those into ``state``.
+    Each transition into ``state`` from another state (per action) goes to the original
+    with a share drawn uniformly from [0.3, 0.7] and to the copy with the rest; of the mass
+    each copy sends into the pair, a share drawn from [0.5, 0.9] stays with itself. The copy
+    leaves and emits as the original does, each probability times a factor drawn uniformly
+    from [0.8, 1.2], renormalised. Transitions into the pair sum to those into ``state``.
+
+    Both perturbations move the split off a saddle that EM barely leaves. Without the
+    jitter the copies stay alike (tiger, 10k steps: the 2-state fit keeps the 1-state
+    likelihood, -6,931 nats, against -6,758 with it); without the persistence the copies
+    have no memory to tell apart (tiger, 100k steps, two of three training sets: EM from
+    the split stays at the 1-state likelihood, -69,306, for 100 iterations, against
+    -67,754 within 50 with it).
     """
     start, T, O = params
     n_actions, n_states, _ = T.shape
@@ -60,6 +66,11 @@ def split_state(params, state, rng):
     into = grown[:, :, state].copy()
     share = rng.uniform(0.3, 0.7, size=into.shape)
     grown[:, :, state], grown[:, :, n_states] = into * share, into * (1.0 - share)
+    pair = [state, n_states]
+    within = grown[:, pair][:, :, pair].sum(axis=2)  # each copy's mass into the pair
+    stay = rng.uniform(0.5, 0.9, size=within.shape)  # of which it keeps to itself
+    grown[:, pair, state] = within * np.stack([stay[:, 0], 1.0 - stay[:, 1]], axis=1)
+    grown[:, pair, n_states] = within * np.stack([1.0 - stay[:, 0], stay[:, 1]], axis=1)
     start = np.append(start, start[state] / 2.0)
     start[state] /= 2.0
     return start, grown, np.concatenate([O, _jittered(O[:, state : state + 1], rng)], axis=1)
@@ -81,30 +92,34 @@ def merge_states(params, keep, drop, occupancy):
     return start[kept], T[:, kept][:, :, kept], O[:, kept]
 
 
-def _best_split(params, batch, rng, n_iter, tol, pseudo_count):
-    """The best of the EM runs (at most ``n_iter`` iterations) from a split of each state."""
+def _best_split(params, batch, rng, n_iter, pseudo_count):
+    """The best of the EM runs of ``n_iter`` iterations from a split of each state.
+
+    The runs never stop early: a split starts near a saddle, where EM's first gains are
+    small (on tiger, 100k steps, a relative tolerance of 1e-6 stopped two of three seeds'
+    runs there, leaving the memoryless model's predictions).
+    """
     best = None
     for state in range(len(params[0])):
         fitted, history = baum_welch.em(
-            split_state(params, state, rng), batch, n_iter, tol, pseudo_count
+            split_state(params, state, rng), batch, n_iter, 0.0, pseudo_count
         )
         if best is None or history[-1] > best[1]:
             best = fitted, history[-1]
     return best
 
 
-def grow(batch, n_states, rng, move_iter, tol, pseudo_count):
+def grow(batch, n_states, rng, move_iter, pseudo_count):
     """Parameters with ``n_states`` states grown from one by the best split at each size.
 
     One state is the memoryless model (the M-step of one state's counts); each split is
-    chosen among all states by the likelihood after at most ``move_iter`` EM iterations
-    (fewer if one raises it by no more than ``tol`` relative).
+    chosen among all states by the likelihood after ``move_iter`` EM iterations.
     """
     n_actions, n_observations = batch.n_actions, batch.n_observations
     one_state = (np.ones(1), np.ones((n_actions, 1, 1)), np.ones((n_actions, 1, n_observations)))
     params = baum_welch.m_step(baum_welch.e_step(one_state, batch)[1], pseudo_count)
     while len(params[0]) < n_states:
-        params = _best_split(params, batch, rng, move_iter, tol, pseudo_count)[0]
+        params = _best_split(params, batch, rng, move_iter, pseudo_count)[0]
     return params
 
 
@@ -137,9 +152,7 @@ def split_merge(params, batch, rng, n_merge_candidates, move_iter, max_iter, tol
     for _ in range(n_states if n_states > 1 else 0):  # one state has nothing to merge
         pairs, occupancy = _merge_candidates(params, batch, n_merge_candidates)
         moves = [
-            _best_split(
-                merge_states(params, *pair, occupancy), batch, rng, move_iter, tol, pseudo_count
-            )  # fmt: skip
+            _best_split(merge_states(params, *pair, occupancy), batch, rng, move_iter, pseudo_count)
             for pair in pairs
         ]
         moved = max(moves, key=lambda move: move[1])[0]

@@ -43,8 +43,12 @@ def test_split_shares_the_transitions_into_the_state_and_copies_it_jittered(stat
     np.testing.assert_array_equal(grown[:, :3][:, :, others], T[:, :, others])
     np.testing.assert_array_equal(O_grown[:, :3], O)
     assert start[state] == start[3] == START[state] / 2
-    share = grown[:, :3, state] / T[:, :, state]
+    share = grown[:, others, state] / T[:, others, state]
     assert ((share >= 0.3) & (share <= 0.7)).all()
+    stay = np.stack([grown[:, state, state], grown[:, 3, 3]], 1) / grown[:, [state, 3]][
+        :, :, [state, 3]
+    ].sum(axis=2)
+    assert ((stay >= 0.5) & (stay <= 0.9)).all()  # each copy keeps most of the pair's mass
     # the copy: the original's laws times factors in [0.8, 1.2], renormalised
     lumped = np.concatenate([grown[:, 3, :3], grown[:, 3, 3:]], axis=1)
     lumped[:, state] += lumped[:, 3]
