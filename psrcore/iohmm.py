@@ -125,9 +125,9 @@ class IOHMM(BatchedSequenceModel, BaseEstimator):
         Number of fits (each from its own random draws), >= 1.
     init : {"split", "random"}, default="split"
         How each fit starts. On cheese (100k steps, the known 11 states) eight random
-        starts end at training log-likelihoods of -13,652 to -7,065 nats and distances to
-        the exact filter of 0.038-0.097 of memoryless's; ``"split"`` reaches -3,429, the
-        optimum EM finds from the true parameters, and 0.0015 (:mod:`psrcore.split_merge`).
+        starts end at training log-likelihoods of -13,652 to -7,065 nats (distances to the
+        exact filter 0.038-0.097 of memoryless's), against -3,429 for EM from the true
+        parameters. The split start is measured in the compare run (docs/results.md).
     max_iter : int, default=300
         Maximum number of iterations (M-steps) of each full EM run, >= 1.
     tol : float, default=1e-6

@@ -17,8 +17,8 @@ splitting (Ostendorf & Singer 1997). :func:`split_merge` then tries the split-me
 of Ueda et al. (2000): merge one of the ``n_merge_candidates`` pairs whose posteriors
 overlap most (their merge criterion, the inner product of the two states' posterior
 sequences, here normalised by the two states' norms), split any state, and keep the best
-move after full EM if it raises the likelihood. On cheese the growth and one move reach -3,429
-(the truth-started optimum) and on shuttle (8 states) the growth alone -35,800 (the same).
+move after full EM if it raises the likelihood. Measured in the paper-scale compare run
+(docs/results.md) and on its training sets outside it.
 
 References
 ----------
