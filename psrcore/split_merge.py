@@ -54,9 +54,9 @@ def split_state(params, state, rng):
     Both perturbations move the split off a saddle that EM barely leaves. Without the
     jitter the copies stay alike (tiger, 10k steps: the 2-state fit keeps the 1-state
     likelihood, -6,931 nats, against -6,758 with it); without the persistence the copies
-    have no memory to tell apart (tiger, 100k steps, two of three training sets: EM from
-    the split stays at the 1-state likelihood, -69,306, for 100 iterations, against
-    -67,754 within 50 with it).
+    have no memory to tell apart (tiger, 100k steps, the compare run's training set 2: EM
+    from the split stays at the 1-state likelihood, -69,306 nats, for 100 iterations;
+    with it, -67,850 after 50 and -67,754 after 200).
     """
     start, T, O = params
     n_actions, n_states, _ = T.shape
@@ -95,9 +95,8 @@ def merge_states(params, keep, drop, occupancy):
 def _best_split(params, batch, rng, n_iter, pseudo_count):
     """The best of the EM runs of ``n_iter`` iterations from a split of each state.
 
-    The runs never stop early: a split starts near a saddle, where EM's first gains are
-    small (on tiger, 100k steps, a relative tolerance of 1e-6 stopped two of three seeds'
-    runs there, leaving the memoryless model's predictions).
+    The runs never stop early: near the saddle a split starts from, EM's first gains are
+    small, and the runs are compared after the same number of iterations.
     """
     best = None
     for state in range(len(params[0])):
@@ -127,7 +126,8 @@ def _merge_candidates(params, batch, n_candidates):
     """The ``n_candidates`` state pairs whose posteriors overlap most, and the occupancies.
 
     Overlap of (i, j): sum_t gamma_t(i) gamma_t(j) / sqrt(sum_t gamma_t(i)^2 sum_t
-    gamma_t(j)^2), the merge criterion of Ueda et al. (2000, eq. 3.1) normalised.
+    gamma_t(j)^2): the merge criterion of Ueda et al. (2000), the inner product of the two
+    posterior sequences, normalised.
     """
     gamma = baum_welch.state_posteriors(params, batch)
     inner = gamma.T @ gamma
