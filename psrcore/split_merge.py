@@ -54,10 +54,10 @@ def split_state(params, state, rng):
     Both perturbations move the split off a saddle that EM barely leaves. Without the
     jitter the copies stay alike (tiger, 10k steps, trial runs stopped by EM's tolerance:
     the 2-state fit kept the 1-state likelihood, -6,931 nats, against -6,758 with the
-    jitter); without the persistence the copies
-    have no memory to tell apart (tiger, 100k steps, the compare run's training set 2: EM
-    from the split stays at the 1-state likelihood, -69,306 nats, for 100 iterations;
-    with it, -67,850 after 50 and -67,754 after 200).
+    jitter); without the persistence the copies have no memory to tell apart (tiger, 100k
+    steps, the compare run's training set 2: EM from the split stays at the 1-state
+    likelihood, -69,306 nats, for 100 iterations; with it, -67,850 after 50 and -67,754
+    after 200).
     """
     start, T, O = params
     n_actions, n_states, _ = T.shape
