@@ -86,7 +86,7 @@ inhand:
     fidelity_actions: 60
 
 srl:
-  seeds: [0, 1, 2, 3, 4]
+  seeds: [0, 1, 2]  # data seeds: each is a seed of inhand, wam and compare
   k: 5
   n_neighbors: 10
   max_fit_samples: 5000

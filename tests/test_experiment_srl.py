@@ -245,10 +245,12 @@ def test_the_psr_takes_its_experiments_validation_choice():
     assert selection_point("inhand", 1, config) == {
         "features": "string", "rank": 5, "n_windows": 1312, "seed": 1
     }  # fmt: skip
-    # a seed the experiment does not have takes its first seed's choice
-    assert selection_point("wam", 4, config) == {
-        "method": "hsepsr", "train_size": 30000, "rank": 1000, "seed": 0
+    assert selection_point("wam", 2, config) == {
+        "method": "hsepsr", "train_size": 30000, "rank": 1000, "seed": 2
     }  # fmt: skip
+    # an srl seed is a data seed: one the experiment lacks has no PSR or data of its own
+    with pytest.raises(ValueError, match=r"srl.seeds holds 4, which must be one of wam.seeds"):
+        selection_point("wam", 4, config)
     config["srl"]["inhand"]["n_components"] = 3
     with pytest.raises(ValueError, match=r"srl.inhand.n_components=3 must be one of inhand.ranks"):
         selection_point("inhand", 0, config)

@@ -238,6 +238,7 @@ def _with(path, value):
         (_with(["inhand", "plan_tune"], {}), "config key inhand.space.n_neighbors is missing"),
         (_with(["wam", "data", "test_seed"], 7), "wam test seeds [7, 8) overlap"),
         (_with(["srl", "k"], 0), "['srl']['k']"),
+        (_with(["srl", "seeds"], [0, 7]), "srl.seeds=7 must be one of compare.seeds"),
         (_with(["wam", "train_sizes"], [500]), "wam.train_sizes=500"),
         (_with(["inhand", "world"], {"squeze_force": 3.0}), "'squeze_force' is not one of"),
         (_with(["inhand", "world"], {"contact": {"pad_frction": 1}}), "'pad_frction' is not"),

@@ -517,8 +517,9 @@ def selection_point(data, seed, config):
 
     In-hand: the TPSR of ``srl.inhand.features`` and rank ``n_components`` at the largest
     ``inhand.n_windows``; arm: the HSE-PSR of rank ``srl.wam.rank`` at the largest
-    ``wam.train_sizes``; the experiment's seed ``seed``, or its first seed if it has no such
-    seed. Raises ValueError naming the srl key when the experiment has no such point.
+    ``wam.train_sizes``; the experiment's seed ``seed``: srl's seeds are data seeds, so each
+    must be one of the experiment's. Raises ValueError naming the srl key when the experiment
+    has no such point.
     """
     section, settings = config[data], config["srl"][data]
     if data == "inhand":
@@ -540,8 +541,12 @@ def selection_point(data, seed, config):
                 f"{data}.{'ranks' if column == 'rank' else column}={values} (srl's PSR takes "
                 f"that experiment's validation choice)"
             )
-    seeds = section["seeds"]
-    return {**point, "seed": seed if seed in seeds else seeds[0]}
+    if seed not in section["seeds"]:
+        raise ValueError(
+            f"config key srl.seeds holds {seed}, which must be one of {data}.seeds="
+            f"{section['seeds']} (srl scores that seed's PSR, on that seed's training data)"
+        )
+    return {**point, "seed": seed}
 
 
 # how each data set's PSR filter meets a step it cannot update: the TPSR restarts (counted

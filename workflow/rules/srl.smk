@@ -28,6 +28,9 @@ SRL_METHOD_SPACE = sweep_space(
     ["data", "seed", "method"],
 )
 SRL_CATEGORY = SRL_DECLARATION.category
+# srl's seeds are data seeds: compare's models of each are scored on its worlds
+for _seed in SRL["seeds"] if set(SRL_DECLARATION.methods) & set(COMPARE["worlds"]) else []:
+    require_member("srl.seeds", _seed, "compare.seeds", COMPARE["seeds"])
 # the experiment point each data set's PSR is, per seed (its selected variant)
 SRL_PSR_POINT = {
     (data, seed): {
@@ -43,18 +46,14 @@ srl_model_file = lambda wildcards: {"inhand": inhand_model_file, "wam": wam_mode
     wildcards.data
 ](SRL_PSR_POINT[(wildcards.data, int(wildcards.seed))])
 # compare's fitted model of a compare_<model> method: the world's largest training size and
-# the srl seed (compare's first seed if compare has no such seed)
+# the srl seed (one of compare's seeds: checked below)
 srl_compare_model = lambda wildcards: (
     [
         COMPARE_MODEL_FILE.format(
             world=wildcards.data,
             model=wildcards.method.removeprefix(SRL_CATALOGUE_PREFIX),
             train_size=max(COMPARE[wildcards.data]["train_sizes"]),
-            seed=(
-                int(wildcards.seed)
-                if int(wildcards.seed) in COMPARE["seeds"]
-                else COMPARE["seeds"][0]
-            ),
+            seed=wildcards.seed,
         )
     ]
     if wildcards.method.startswith(SRL_CATALOGUE_PREFIX)
