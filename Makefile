@@ -8,8 +8,8 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 CORES ?= 2
 export PATH := $(abspath $(BIN)):$(PATH)
-# the local profile: rerun-incomplete resumes a killed run (plain `snakemake` finds it through
-# the profiles/ link, next to the Snakefile)
+# the local profile: rerun-incomplete resumes a killed run (plain `snakemake` finds it beside
+# workflow/Snakefile)
 SNAKEMAKE := $(BIN)/snakemake --workflow-profile workflow/profiles/default --cores $(CORES)
 # make report REPORT=results/report.zip for a large sweep (figures as files beside the page)
 REPORT ?= results/report.html

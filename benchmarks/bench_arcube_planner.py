@@ -9,9 +9,11 @@ records it (the plan cache on: the uniform start is planned once per planner),
 beside the same runs with today's per-posterior recursion. Targets: median
 <= 2 ms per greedy action and <= 20 ms per lookahead action. The chosen
 actions must agree (greedy up to ties of 1e-9 bits; the lookahead's runs
-action for action) and the gains to 1e-12 bits.
+action for action) and the gains to 1e-12 bits. The summary (``seconds``, ``target_seconds``,
+``meets_target``) is the greedy median beside its target, and whether both targets are met.
 
-Usage: python benchmarks/bench_arcube_planner.py --output results/bench/arcube_planner.json
+Usage: ``run(output, n_objects=..., ...)``, or
+python benchmarks/bench_arcube_planner.py --output results/bench/arcube_planner.json
 """
 
 import argparse
@@ -133,36 +135,80 @@ def _lookahead(world, n_trials, entropy_threshold):
     }
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--n-objects", type=int, default=1000)
-    parser.add_argument("--beliefs", type=int, default=20)
-    parser.add_argument("--reference-beliefs", type=int, default=3)  # loop over states
-    parser.add_argument("--lookahead-trials", type=int, default=2)
-    parser.add_argument("--entropy-threshold", type=float, default=0.01)
-    parser.add_argument("--detection-noise", type=float, default=0.05)
-    parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--output", required=True)
-    args = parser.parse_args(argv)
+def run(
+    output,
+    *,
+    n_objects=1000,
+    beliefs=20,
+    reference_beliefs=3,
+    lookahead_trials=2,
+    entropy_threshold=0.01,
+    detection_noise=0.05,
+    threads=1,
+):
+    """Time greedy MI and the lookahead with ``n_objects`` ARcubes; write the JSON to ``output``.
 
-    world = ARCubeWorld(args.n_objects, detection_noise=args.detection_noise, random_state=0)
-    with limit_blas_threads(args.threads):
-        greedy = _greedy(world, args.beliefs, args.reference_beliefs)
-        lookahead = _lookahead(world, args.lookahead_trials, args.entropy_threshold)
+    Parameters
+    ----------
+    output : str or Path
+        JSON file to write.
+    n_objects : int
+        ARcubes of the world.
+    beliefs : int
+        Beliefs greedy MI is timed on (met in recognition runs).
+    reference_beliefs : int
+        Of those, the first ones the plain loop over states is timed on.
+    lookahead_trials : int
+        Recognition runs the lookahead is timed over.
+    entropy_threshold : float
+        Entropy (bits) at which a lookahead run stops.
+    detection_noise : float
+        The world's detection noise.
+    threads : int
+        BLAS threads.
+
+    Returns
+    -------
+    dict
+        What was written: the summary, ``greedy_mi``, ``lookahead_mi`` and the world's size.
+    """
+    world = ARCubeWorld(n_objects, detection_noise=detection_noise, random_state=0)
+    with limit_blas_threads(threads):
+        greedy = _greedy(world, beliefs, reference_beliefs)
+        lookahead = _lookahead(world, lookahead_trials, entropy_threshold)
     result = {
+        "seconds": greedy["outcome_statistics"]["median_s"],
+        "target_seconds": greedy["target_median_s"],
+        "meets_target": greedy["meets_target"] and lookahead["meets_target"],
         "benchmark": "arcube_select_action",
-        "n_objects": args.n_objects,
+        "n_objects": n_objects,
         "n_states": world.n_objects * world.n_aspects,
         "n_actions": world.n_actions,
         "greedy_mi": greedy,
         "lookahead_mi": lookahead,
-        "meets_target": greedy["meets_target"] and lookahead["meets_target"],
         "paper_s": 2.29,
         "load_average": list(os.getloadavg()),
         "machine": {"python": platform.python_version(), "processor": platform.machine()},
     }
-    save_json(args.output, result)
+    save_json(output, result)
     print(result)
+    return result
+
+
+def main(argv=None):
+    """The command line: each option of :func:`run` as a flag (left out: its default)."""
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0], argument_default=argparse.SUPPRESS
+    )
+    parser.add_argument("--n-objects", type=int)
+    parser.add_argument("--beliefs", type=int)
+    parser.add_argument("--reference-beliefs", type=int)
+    parser.add_argument("--lookahead-trials", type=int)
+    parser.add_argument("--entropy-threshold", type=float)
+    parser.add_argument("--detection-noise", type=float)
+    parser.add_argument("--threads", type=int)
+    parser.add_argument("--output", required=True)
+    run(**vars(parser.parse_args(argv)))
 
 
 if __name__ == "__main__":

@@ -5,9 +5,11 @@ Reruns every job of the matrix (``compare_simulate``, ``compare_validate``, ``se
 in the repository, on the Drake worlds' data that the in-hand and arm experiments already
 recorded (their simulation is their experiments' cost, not the matrix's; they are built
 first if missing, outside the timed run). Target: <= 20 minutes on 2 cores at paper scale.
-The per-rule job seconds come from the jobs' Snakemake ``benchmark:`` files.
+The per-rule job seconds come from the jobs' Snakemake ``benchmark:`` files. The summary
+(``seconds``, ``target_seconds``, ``meets_target``) is the matrix's wall time beside the target.
 
-Usage: python benchmarks/bench_compare.py --configfile config/paper.yaml --cores 2 \
+Usage: ``run(output, configfile=[...], cores=...)``, or
+python benchmarks/bench_compare.py --configfile config/paper.yaml --cores 2 \
     --output results/bench/compare_paper.json
 """
 
@@ -40,29 +42,54 @@ def rule_seconds(root, rule):
     return {"jobs": len(files), "wall_s": float(seconds.sum()), "max_wall_s": float(seconds.max())}
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--configfile", nargs="+", default=["config/paper.yaml"])
-    parser.add_argument("--cores", type=int, default=2)
-    parser.add_argument("--output", required=True, help="JSON file to write")
-    args = parser.parse_args()
-    config = ["--configfile", *args.configfile]
+def run(output, *, configfile=("config/paper.yaml",), cores=2):
+    """Time the rerun of the whole comparison matrix in this folder; write the JSON to ``output``.
+
+    Parameters
+    ----------
+    output : str or Path
+        JSON file to write.
+    configfile : sequence of str
+        Config files of the runs, as ``snakemake --configfile`` takes them.
+    cores : int
+        Cores of the runs.
+
+    Returns
+    -------
+    dict
+        What was written: the summary, the wall time, its target and per rule its jobs' seconds.
+    """
+    config = ["--configfile", *configfile]
     # the Drake worlds' splits the matrix reads, untimed
-    snakemake("compare", "--cores", str(args.cores), *config, "--until", *DRAKE_RULES)
+    snakemake("compare", "--cores", str(cores), *config, "--until", *DRAKE_RULES)
     start = time.perf_counter()
-    snakemake("compare", "--cores", str(args.cores), *config, "--forcerun", *RULES)
+    snakemake("compare", "--cores", str(cores), *config, "--forcerun", *RULES)
     wall = time.perf_counter() - start
     root = Path.cwd()
     result = {
-        "configfile": args.configfile,
-        "cores": args.cores,
+        "seconds": wall,
+        "target_seconds": TARGET_SECONDS,
+        "meets_target": wall <= TARGET_SECONDS,
+        "configfile": list(configfile),
+        "cores": cores,
         "wall_s": wall,
         "target_s": TARGET_SECONDS,
-        "meets_target": wall <= TARGET_SECONDS,
         "rules": {rule: rule_seconds(root, rule) for rule in RULES},
     }
-    save_json(args.output, result)
-    print(f"matrix: {wall / 60:.1f} min on {args.cores} cores (target <= 20 min)")
+    save_json(output, result)
+    print(f"matrix: {wall / 60:.1f} min on {cores} cores (target <= 20 min)")
+    return result
+
+
+def main(argv=None):
+    """The command line: each option of :func:`run` as a flag (left out: its default)."""
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0], argument_default=argparse.SUPPRESS
+    )
+    parser.add_argument("--configfile", nargs="+")
+    parser.add_argument("--cores", type=int)
+    parser.add_argument("--output", required=True, help="JSON file to write")
+    run(**vars(parser.parse_args(argv)))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """Benchmark: speed-up of the default run on 2 cores over 1 core (issue 18, item 4).
 
-Copies the workflow (``Snakefile``, ``workflow/``, ``benchmarks/``, ``config/`` and the Drake
-rules' conda file) twice into a temporary folder and, one after the other, runs
+Copies the workflow (``workflow/`` with its ``Snakefile``, ``benchmarks/``, ``config/`` and the
+Drake rules' conda file) twice into a temporary folder and, one after the other, runs
 ``snakemake <targets> --cores N`` from a clean ``results/`` in each with the local profile
 (``workflow/profiles/default``, as ``make run`` does): first with ``--cores 1``, then with
 ``--cores 2`` (``--cores A B``). The speed-up is the wall time of the first over that of the
@@ -9,13 +9,16 @@ second, timed around each ``snakemake`` process. Beside it: the load average bef
 each run (other work on the machine slows the runs unevenly) and each copy's own timing from
 its jobs' benchmark files (:mod:`psrcore.utils.timing`: per rule, and the run's CPU use, up to
 its newest file).
-Target: speed-up >= 1.7 on a quiet machine. The copies are removed afterwards.
+Target: speed-up >= 1.7 on a quiet machine. The copies are removed afterwards. The summary
+(``seconds``, ``target_seconds``, ``meets_target``) is the wall time on the more cores beside
+the time that speed-up gives (the wall time on the fewer over 1.7).
 
-``--configfile`` (for a smaller config than the default, e.g. the tests' tiny one) and
-``--config`` go to both runs as ``snakemake`` takes them: merged over the copy's
+``configfile`` (for a smaller config than the default, e.g. the tests' tiny one) and
+``config`` go to both runs as ``snakemake`` takes them: merged over the copy's
 ``config/config.yaml``.
 
-Usage: python benchmarks/bench_cores.py --output results/bench/cores.json
+Usage: ``run(output, cores=..., ...)``, or
+       python benchmarks/bench_cores.py --output results/bench/cores.json
        python benchmarks/bench_cores.py --configfile tiny.yaml --targets arcube --output x.json
 """
 
@@ -34,7 +37,7 @@ from psrcore.utils.timing import benchmark_jobs, rule_timing, run_timing
 REPO = Path(__file__).resolve().parents[1]
 TARGET_SPEEDUP = 1.7
 # what a run of the workflow needs besides the installed packages
-COPIED = ("Snakefile", "workflow", "benchmarks", "config", "envs_drake/environment.yaml")
+COPIED = ("workflow", "benchmarks", "config", "envs_drake/environment.yaml")
 
 
 def copy_workflow(destination):
@@ -84,41 +87,72 @@ def timed_run(root, cores, arguments):
     }
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cores", type=int, nargs=2, default=[1, 2], metavar=("FEW", "MANY"))
-    parser.add_argument("--targets", nargs="*", default=[], help="default: rule all")
-    parser.add_argument("--configfile", nargs="*", default=[], help="as snakemake's, both runs")
-    parser.add_argument("--config", nargs="*", default=[], help="KEY=VALUE, as snakemake's")
-    parser.add_argument("--tmpdir", default=None, help="where the two copies go")
-    parser.add_argument("--output", required=True, help="JSON file to write")
-    args = parser.parse_args(argv)
-    few, many = args.cores
+def run(output, *, cores=(1, 2), targets=(), configfile=(), config=(), tmpdir=None):
+    """Time two clean runs of the workflow, on ``cores[0]`` then ``cores[1]`` cores; write the
+    JSON to ``output``.
+
+    Parameters
+    ----------
+    output : str or Path
+        JSON file to write.
+    cores : pair of int
+        The fewer and the more cores, ``1 <= few < many``.
+    targets : sequence of str
+        Targets of both runs (none: rule all).
+    configfile : sequence of str
+        Config files of both runs, as ``snakemake --configfile`` takes them.
+    config : sequence of str
+        ``KEY=VALUE`` of both runs, as ``snakemake --config`` takes them.
+    tmpdir : str, optional
+        Where the two copies go (default: the system's temporary folder).
+
+    Returns
+    -------
+    dict
+        What was written: the summary, ``runs`` (per core count: wall time, load average, the
+        copy's timing), ``speedup`` and its target.
+    """
+    few, many = cores
     if not 1 <= few < many:
-        parser.error(f"--cores {few} {many}: expected 1 <= FEW < MANY")
-    arguments = [*args.targets]
-    if args.configfile:
-        arguments += ["--configfile", *(str(Path(path).resolve()) for path in args.configfile)]
-    if args.config:
-        arguments += ["--config", *args.config]
-    with tempfile.TemporaryDirectory(prefix="bench_cores.", dir=args.tmpdir) as root:
-        runs = {str(cores): timed_run(Path(root), cores, arguments) for cores in (few, many)}
+        raise ValueError(f"cores={list(cores)}: expected [few, many] with 1 <= few < many")
+    arguments = [*targets]
+    if configfile:
+        arguments += ["--configfile", *(str(Path(path).resolve()) for path in configfile)]
+    if config:
+        arguments += ["--config", *config]
+    with tempfile.TemporaryDirectory(prefix="bench_cores.", dir=tmpdir) as root:
+        runs = {str(n): timed_run(Path(root), n, arguments) for n in (few, many)}
     speedup = runs[str(few)]["wall_s"] / runs[str(many)]["wall_s"]
-    save_json(
-        args.output,
-        {
-            "targets": args.targets or ["all"],
-            "configfile": args.configfile,
-            "config": args.config,
-            "cores": [few, many],
-            "cpu_count": os.cpu_count(),
-            "runs": runs,
-            "speedup": speedup,
-            "target_speedup": TARGET_SPEEDUP,
-            "meets_target": speedup >= TARGET_SPEEDUP,
-        },
-    )
+    result = {
+        "seconds": runs[str(many)]["wall_s"],
+        "target_seconds": runs[str(few)]["wall_s"] / TARGET_SPEEDUP,
+        "meets_target": speedup >= TARGET_SPEEDUP,
+        "targets": list(targets) or ["all"],
+        "configfile": list(configfile),
+        "config": list(config),
+        "cores": [few, many],
+        "cpu_count": os.cpu_count(),
+        "runs": runs,
+        "speedup": speedup,
+        "target_speedup": TARGET_SPEEDUP,
+    }
+    save_json(output, result)
     print(f"speed-up --cores {many} over --cores {few}: {speedup:.2f} (target >= 1.7)")
+    return result
+
+
+def main(argv=None):
+    """The command line: each option of :func:`run` as a flag (left out: its default)."""
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0], argument_default=argparse.SUPPRESS
+    )
+    parser.add_argument("--cores", type=int, nargs=2, metavar=("FEW", "MANY"))
+    parser.add_argument("--targets", nargs="*", help="default: rule all")
+    parser.add_argument("--configfile", nargs="*", help="as snakemake's, both runs")
+    parser.add_argument("--config", nargs="*", help="KEY=VALUE, as snakemake's")
+    parser.add_argument("--tmpdir", help="where the two copies go")
+    parser.add_argument("--output", required=True, help="JSON file to write")
+    run(**vars(parser.parse_args(argv)))
 
 
 if __name__ == "__main__":

@@ -18,7 +18,10 @@ In one run, capped to ``--threads`` BLAS threads:
   beside the per-start loop of ``filter_predictors`` (the arm experiment's code path
   before batching) on the same start points, and their largest differences.
 
-Usage: python benchmarks/bench_hsepsr.py --output results/bench/hsepsr.json
+The summary (``seconds``, ``target_seconds``, ``meets_target``) is the low-rank fit's.
+
+Usage: ``run(output, frames=..., ...)``, or
+python benchmarks/bench_hsepsr.py --output results/bench/hsepsr.json
 """
 
 import argparse
@@ -217,31 +220,66 @@ def bench_dense(n_frames, rank, test, n_steps, seed):
     return result
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=30000)
-    parser.add_argument("--small-frames", type=int, default=5000)
-    parser.add_argument("--dense-frames", type=int, default=2000)
-    parser.add_argument("--rank", type=int, default=1000)
-    parser.add_argument("--steps", type=int, default=300)
-    parser.add_argument("--dense-steps", type=int, default=30)
-    parser.add_argument("--starts", type=int, default=100)
-    parser.add_argument("--batch-steps", type=int, default=20)
-    parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument("--output", required=True)
-    args = parser.parse_args(argv)
-    test = babbling(max(args.steps, args.dense_steps, 2 * args.starts * args.batch_steps), seed=99)
-    pieces = _start_pieces(test, args.starts, args.batch_steps, seed=0)
-    with limit_blas_threads(args.threads):
-        large, model = bench_low_rank(args.frames, args.rank, test, args.steps, seed=1)
+def run(
+    output,
+    *,
+    frames=30000,
+    small_frames=5000,
+    dense_frames=2000,
+    rank=1000,
+    steps=300,
+    dense_steps=30,
+    starts=100,
+    batch_steps=20,
+    threads=2,
+):
+    """Time the low-rank fit, filtering and batched evaluation, beside the dense reference;
+    write the JSON to ``output``.
+
+    Parameters
+    ----------
+    output : str or Path
+        JSON file to write.
+    frames : int
+        Training frames of the timed low-rank fit.
+    small_frames : int
+        Training frames of the second, smaller low-rank fit (the per-step cost against T).
+    dense_frames : int
+        Training frames of the dense reference and the low-rank model beside it.
+    rank : int
+        Rank of the low-rank models.
+    steps : int
+        Filter steps timed per low-rank model and mode.
+    dense_steps : int
+        Filter steps timed per model and mode beside the dense reference.
+    starts : int
+        Start points of the batched evaluation.
+    batch_steps : int
+        Steps per start point.
+    threads : int
+        BLAS threads.
+
+    Returns
+    -------
+    dict
+        What was written: the summary, ``low_rank``, ``low_rank_small_T``,
+        ``dense_reference``, ``batched``, ``targets`` and ``meets_targets``.
+    """
+    test = babbling(max(steps, dense_steps, 2 * starts * batch_steps), seed=99)
+    pieces = _start_pieces(test, starts, batch_steps, seed=0)
+    with limit_blas_threads(threads):
+        large, model = bench_low_rank(frames, rank, test, steps, seed=1)
         large["peak_rss_gib"] = _peak_rss_gib()
-        batched = bench_batched(model, pieces, args.threads)
+        batched = bench_batched(model, pieces, threads)
         del model
-        small, _ = bench_low_rank(args.small_frames, args.rank, test, args.steps, seed=2)
-        dense = bench_dense(args.dense_frames, args.rank, test, args.dense_steps, seed=3)
+        small, _ = bench_low_rank(small_frames, rank, test, steps, seed=2)
+        dense = bench_dense(dense_frames, rank, test, dense_steps, seed=3)
     result = {
+        "seconds": large["fit_s"],
+        "target_seconds": 120.0,
+        "meets_target": large["fit_s"] <= 120.0,
         "benchmark": "hsepsr",
-        "threads": args.threads,
+        "threads": threads,
         "observation_shape": [HEIGHT, WIDTH],
         "action_dim": 7,
         "low_rank": large,
@@ -264,8 +302,27 @@ def main(argv=None):
         },
         "load_average_1min_at_end": os.getloadavg()[0],
     }
-    save_json(args.output, result)
+    save_json(output, result)
     print(result)
+    return result
+
+
+def main(argv=None):
+    """The command line: each option of :func:`run` as a flag (left out: its default)."""
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0], argument_default=argparse.SUPPRESS
+    )
+    parser.add_argument("--frames", type=int)
+    parser.add_argument("--small-frames", type=int)
+    parser.add_argument("--dense-frames", type=int)
+    parser.add_argument("--rank", type=int)
+    parser.add_argument("--steps", type=int)
+    parser.add_argument("--dense-steps", type=int)
+    parser.add_argument("--starts", type=int)
+    parser.add_argument("--batch-steps", type=int)
+    parser.add_argument("--threads", type=int)
+    parser.add_argument("--output", required=True)
+    run(**vars(parser.parse_args(argv)))
 
 
 if __name__ == "__main__":

@@ -22,7 +22,11 @@ world is put in its state (``InHandWorld.snapshot``/``restore``) and takes the s
 time step it records the seconds per push and how far the turn of the marker and the haptic
 observation fall from the finest world's (today's 2 ms among them shows the present error).
 
-Usage: python benchmarks/bench_inhand.py --output results/bench/inhand.json
+The summary (``seconds``, ``target_seconds``, ``meets_target``) is the default world's seconds
+per random push.
+
+Usage: ``run(output, n_actions=..., ...)``, or
+python benchmarks/bench_inhand.py --output results/bench/inhand.json
 """
 
 import argparse
@@ -203,55 +207,96 @@ def bench_value_iteration(space, repeats=3):
     }
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--output", required=True, help="JSON file to write")
-    parser.add_argument("--n-actions", type=int, default=30)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--train", nargs="*", default=[], help="exploration chunks (.npz)")
-    parser.add_argument("--selection", help="inhand_selection.csv of the chosen values")
-    parser.add_argument("--plan-selection", help="inhand_plan_selection.csv of the plan settings")
-    parser.add_argument("--point", type=json.loads, help="JSON: features, rank, n_windows, seed")
-    parser.add_argument("--fitted", help="the point's fitted TPSR (rule inhand_fit, .npz)")
-    parser.add_argument("--model", type=json.loads, default={}, help="JSON: inhand.model")
-    parser.add_argument("--space", type=json.loads, default={}, help="JSON: inhand.space")
-    parser.add_argument("--tune", type=json.loads, default={}, help="JSON: inhand.tune")
-    parser.add_argument("--plan-tune", type=json.loads, default={}, help="JSON: inhand.plan_tune")
-    parser.add_argument("--policies", nargs="*", default=[])
-    parser.add_argument("--goals-max-steps", type=int, default=5)
-    parser.add_argument("--time-steps", type=float, nargs="*", default=[],
-                        help="plant time steps to weigh (s), the finest the reference")  # fmt: skip
-    parser.add_argument("--fidelity-actions", type=int, default=60)
-    args = parser.parse_args()
-    params = InHandParams(seed=args.seed)
+def run(
+    output,
+    *,
+    n_actions=30,
+    seed=0,
+    train=(),
+    selection=None,
+    plan_selection=None,
+    point=None,
+    fitted=None,
+    model=None,
+    space=None,
+    tune=None,
+    plan_tune=None,
+    policies=(),
+    goals_max_steps=5,
+    time_steps=(),
+    fidelity_actions=60,
+):
+    """Time random pushes, and with ``train`` the closed loops; write the JSON to ``output``.
+
+    Parameters
+    ----------
+    output : str or Path
+        JSON file to write.
+    n_actions : int
+        Random pushes timed per world.
+    seed : int
+        Seed of the worlds and of the pushes.
+    train : sequence of str, optional
+        The pipeline's exploration chunks (.npz); none: no closed loops, no value iteration.
+    selection, plan_selection : str, optional
+        ``inhand_selection.csv`` and ``inhand_plan_selection.csv`` (both stages' choices).
+    point : dict, optional
+        The figure point: ``features``, ``rank``, ``n_windows``, ``seed``.
+    fitted : str, optional
+        The point's fitted TPSR (rule inhand_fit, .npz).
+    model, space, tune, plan_tune : dict, optional
+        The config's ``inhand.model``, ``inhand.space``, ``inhand.tune`` and
+        ``inhand.plan_tune`` (default: empty).
+    policies : sequence of str
+        Policies of the timed closed loops.
+    goals_max_steps : int
+        Pushes per goal in a closed loop.
+    time_steps : sequence of float
+        Plant time steps (s) to weigh against fidelity, the finest the reference; none: no
+        such comparison.
+    fidelity_actions : int
+        Pushes of that comparison.
+
+    Returns
+    -------
+    dict
+        What was written: the summary, the default world's timing (top level), ``reference``,
+        ``speedup_over_reference`` and, as asked, ``time_steps``, ``value_iteration`` and
+        ``closed_loop``.
+    """
+    params = InHandParams(seed=seed)
     with limit_blas_threads(1):
-        timings = bench_actions(
-            {"default": {}, "reference": REFERENCE_SETTING}, args.seed, args.n_actions
-        )
+        timings = bench_actions({"default": {}, "reference": REFERENCE_SETTING}, seed, n_actions)
+        default = timings["default"]
         result = {
-            **timings["default"],
+            "seconds": default["seconds_per_action"],
+            "target_seconds": default["target_seconds_per_action"],
+            **default,
             "reference": timings["reference"],
             "speedup_over_reference": timings["reference"]["seconds_per_action"]
-            / timings["default"]["seconds_per_action"],
+            / default["seconds_per_action"],
         }
-        if args.time_steps:
-            result["time_steps"] = bench_time_steps(
-                args.seed, args.fidelity_actions, args.time_steps
-            )
-        if args.train:
-            trace = [t for path in args.train for t in load_trajectories(path)]
-            point = {**args.point, "variant": "selected"}
+        if time_steps:
+            result["time_steps"] = bench_time_steps(seed, fidelity_actions, time_steps)
+        if train:
+            trace = [t for path in train for t in load_trajectories(path)]
+            point = {**point, "variant": "selected"}
             chosen = read_point_chosen(
-                args.selection, args.plan_selection, point, args.tune, args.plan_tune
+                selection, plan_selection, point, tune or {}, plan_tune or {}
             )
-            fitted, _ = load_model(args.fitted)
-            embedded = populate_point(fitted, trace, point, args.model, args.space, chosen)
+            fitted, _ = load_model(fitted)
+            embedded = populate_point(fitted, trace, point, model or {}, space or {}, chosen)
             result["value_iteration"] = bench_value_iteration(embedded)
             result["closed_loop"] = {
-                policy: bench_closed_loop(params, fitted, embedded, args.goals_max_steps, policy)
-                for policy in args.policies
+                policy: bench_closed_loop(params, fitted, embedded, goals_max_steps, policy)
+                for policy in policies
             }
-    save_json(args.output, result)
+    save_json(output, result)
+    _print_summary(result)
+    return result
+
+
+def _print_summary(result):
     print(
         f"{result['seconds_per_action']:.3f} s per action (target <= 1 s); reference"
         f" {REFERENCE_SETTING}: {result['reference']['seconds_per_action']:.3f} s,"
@@ -268,6 +313,31 @@ def main():
     for policy, loop in result.get("closed_loop", {}).items():
         print(f"closed loop {policy}: {loop['seconds_per_push']:.3f} s per push "
               f"({loop['planning_seconds_per_push'] * 1000:.1f} ms planning)")  # fmt: skip
+
+
+def main(argv=None):
+    """The command line: each option of :func:`run` as a flag (left out: its default)."""
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0], argument_default=argparse.SUPPRESS
+    )
+    parser.add_argument("--output", required=True, help="JSON file to write")
+    parser.add_argument("--n-actions", type=int)
+    parser.add_argument("--seed", type=int)
+    parser.add_argument("--train", nargs="*", help="exploration chunks (.npz)")
+    parser.add_argument("--selection", help="inhand_selection.csv of the chosen values")
+    parser.add_argument("--plan-selection", help="inhand_plan_selection.csv of the plan settings")
+    parser.add_argument("--point", type=json.loads, help="JSON: features, rank, n_windows, seed")
+    parser.add_argument("--fitted", help="the point's fitted TPSR (rule inhand_fit, .npz)")
+    parser.add_argument("--model", type=json.loads, help="JSON: inhand.model")
+    parser.add_argument("--space", type=json.loads, help="JSON: inhand.space")
+    parser.add_argument("--tune", type=json.loads, help="JSON: inhand.tune")
+    parser.add_argument("--plan-tune", type=json.loads, help="JSON: inhand.plan_tune")
+    parser.add_argument("--policies", nargs="*")
+    parser.add_argument("--goals-max-steps", type=int)
+    parser.add_argument("--time-steps", type=float, nargs="*",
+                        help="plant time steps to weigh (s), the finest the reference")  # fmt: skip
+    parser.add_argument("--fidelity-actions", type=int)
+    run(**vars(parser.parse_args(argv)))
 
 
 if __name__ == "__main__":

@@ -9,7 +9,10 @@ Each vectorised piece runs beside a plain reference in the same process:
 * one filter update, eqs. 15-16 (target <= 0.2 ms), against a loop over the
   observation kernel centres.
 
-Usage: python benchmarks/bench_tpsr.py --output results/bench/tpsr.json
+The summary (``seconds``, ``target_seconds``, ``meets_target``) is the fit's.
+
+Usage: ``run(output, windows=..., ...)``, or
+python benchmarks/bench_tpsr.py --output results/bench/tpsr.json
 """
 
 import argparse
@@ -122,35 +125,65 @@ def bench_fit_and_update(rng, n_windows, window):
     )
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--windows", type=int, default=1312)
-    parser.add_argument("--centers", type=int, default=342)
-    parser.add_argument("--window", type=int, default=5)
-    parser.add_argument("--sample-pairs", type=int, default=2000)
-    parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--output", required=True)
-    args = parser.parse_args(argv)
+def run(output, *, windows=1312, centers=342, window=5, sample_pairs=2000, threads=1):
+    """Time the string-kernel features, the fit and the filter update; write ``output``.
+
+    Parameters
+    ----------
+    output : str or Path
+        JSON file to write.
+    windows : int
+        Training windows (random symbol strings and trajectory).
+    centers : int
+        String-kernel centres.
+    window : int
+        Window length of the TPSR (the strings are twice as long).
+    sample_pairs : int
+        Pairs the per-pair reference kernel is timed on.
+    threads : int
+        BLAS threads.
+
+    Returns
+    -------
+    dict
+        What was written: the summary, ``string_kernel_features``, ``fit``, ``filter_update``.
+    """
     rng = np.random.default_rng(0)
-    with limit_blas_threads(args.threads):
+    with limit_blas_threads(threads):
         kernel = {
-            f"p{p}": bench_string_kernel(
-                rng, args.windows, args.centers, 2 * args.window, p, args.sample_pairs
-            )
+            f"p{p}": bench_string_kernel(rng, windows, centers, 2 * window, p, sample_pairs)
             for p in (3, 5)
         }
-        fit, update = bench_fit_and_update(rng, args.windows, args.window)
+        fit, update = bench_fit_and_update(rng, windows, window)
     result = {
+        "seconds": fit["vectorised_s"],
+        "target_seconds": fit["target_s"],
+        "meets_target": fit["meets_target"],
         "benchmark": "tpsr",
-        "n_windows": args.windows,
-        "n_centers": args.centers,
-        "window": args.window,
+        "n_windows": windows,
+        "n_centers": centers,
+        "window": window,
         "string_kernel_features": kernel,
         "fit": fit,
         "filter_update": update,
     }
-    save_json(args.output, result)
+    save_json(output, result)
     print(result)
+    return result
+
+
+def main(argv=None):
+    """The command line: each option of :func:`run` as a flag (left out: its default)."""
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0], argument_default=argparse.SUPPRESS
+    )
+    parser.add_argument("--windows", type=int)
+    parser.add_argument("--centers", type=int)
+    parser.add_argument("--window", type=int)
+    parser.add_argument("--sample-pairs", type=int)
+    parser.add_argument("--threads", type=int)
+    parser.add_argument("--output", required=True)
+    run(**vars(parser.parse_args(argv)))
 
 
 if __name__ == "__main__":

@@ -22,9 +22,11 @@ bit (same states, same renderer): the model is unchanged, only how the renderer 
 The goal is >= 300 dynamic fps at 64 x 48. Wall time depends on what else runs on the machine,
 so the process CPU time, the preemptions per frame and the load average are recorded beside it.
 The projection gives the minutes for the paper's 30,000 frames at 160 x 120 (one job per core,
-chunks in parallel).
+chunks in parallel). The summary (``seconds``, ``target_seconds``, ``meets_target``) is the
+dynamic run's wall seconds per frame at 64 x 48 and whether its CPU time meets the goal.
 
-Usage: python benchmarks/bench_wam.py --output results/bench/wam.json
+Usage: ``run(output, n_frames=..., seed=...)``, or
+python benchmarks/bench_wam.py --output results/bench/wam.json
 """
 
 import argparse
@@ -89,21 +91,24 @@ def _dynamic(world, commands):
     return np.array(images), np.array(positions)
 
 
-def _todays_setting(params, n_frames, directory):
-    """Child process: time today's setting; images and timing to ``directory``."""
-    world = _TodaysWorld(params)
-    commands = _babbling(world, params, n_frames)
-    (images, _), timing = _timed(lambda: _dynamic(world, commands), n_frames)
+def _todays_setting(directory, size, n_frames, seed):
+    """Child process: time today's setting at ``size``; images and timing to ``directory``."""
+    width, height = size
+    params = WamParams(seed=seed, image_width=width, image_height=height)
+    with limit_blas_threads(1):
+        world = _TodaysWorld(params)
+        commands = _babbling(world, params, n_frames)
+        (images, _), timing = _timed(lambda: _dynamic(world, commands), n_frames)
     np.save(Path(directory) / "images.npy", images, allow_pickle=False)
     (Path(directory) / "timing.json").write_text(json.dumps(timing))
 
 
-def _run_todays_setting(args, width, height):
+def _run_todays_setting(n_frames, seed, width, height):
     """Today's setting in a child process with llvmpipe's default threads (one per core)."""
     with tempfile.TemporaryDirectory() as directory:
         command = [sys.executable, __file__, "--todays-setting", directory]
-        command += ["--size", str(width), str(height), "--n-frames", str(args.n_frames)]
-        command += ["--seed", str(args.seed), "--output", os.devnull]
+        command += ["--size", str(width), str(height), "--n-frames", str(n_frames)]
+        command += ["--seed", str(seed), "--output", os.devnull]
         env = {**os.environ, "LP_NUM_THREADS": str(os.cpu_count())}
         subprocess.run(command, check=True, env=env)
         timing = json.loads((Path(directory) / "timing.json").read_text())
@@ -152,38 +157,46 @@ def bench_size(params, n_frames, todays_images, todays_timing):
     }
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--output", required=True, help="JSON file to write")
-    parser.add_argument("--n-frames", type=int, default=300)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--todays-setting", help=argparse.SUPPRESS)  # child: output directory
-    parser.add_argument("--size", type=int, nargs=2, help=argparse.SUPPRESS)
-    args = parser.parse_args()
-    if args.todays_setting:
-        width, height = args.size
-        params = WamParams(seed=args.seed, image_width=width, image_height=height)
-        with limit_blas_threads(1):
-            _todays_setting(params, args.n_frames, args.todays_setting)
-        return
+def run(output, *, n_frames=300, seed=0):
+    """Time ``n_frames`` of babbling at each image size, four ways; write the JSON to ``output``.
+
+    Parameters
+    ----------
+    output : str or Path
+        JSON file to write.
+    n_frames : int
+        Frames timed per image size and way.
+    seed : int
+        Seed of the world (its babbling and stretch noise).
+
+    Returns
+    -------
+    dict
+        What was written: the summary, ``sizes`` (one dict per image size), the targets and
+        the projection for the paper's frames.
+    """
     results = []
     load_at_start = list(os.getloadavg())
     for width, height in SIZES:
-        todays_images, todays_timing = _run_todays_setting(args, width, height)
-        params = WamParams(seed=args.seed, image_width=width, image_height=height)
+        todays_images, todays_timing = _run_todays_setting(n_frames, seed, width, height)
+        params = WamParams(seed=seed, image_width=width, image_height=height)
         with limit_blas_threads(1):
-            results.append(bench_size(params, args.n_frames, todays_images, todays_timing))
+            results.append(bench_size(params, n_frames, todays_images, todays_timing))
     small, paper = results
     wall_minutes = PAPER_FRAMES / paper["dynamic"]["fps"] / 60
     cpu_minutes = PAPER_FRAMES / paper["dynamic"]["cpu_fps"] / 60
+    # wall fps shrinks when other jobs share the cores; CPU fps is what one free core gives
+    meets_target_cpu = small["dynamic"]["cpu_fps"] >= TARGET_FPS_SMALL
     summary = {
+        "seconds": 1.0 / small["dynamic"]["fps"],
+        "target_seconds": 1.0 / TARGET_FPS_SMALL,
+        "meets_target": meets_target_cpu,
         "sizes": results,
         "target_fps_64x48": TARGET_FPS_SMALL,
         "seconds_per_frame_64x48": 1.0 / small["dynamic"]["fps"],
         "target_seconds_per_frame": 1.0 / TARGET_FPS_SMALL,
-        # wall fps shrinks when other jobs share the cores; CPU fps is what one free core gives
         "meets_target_wall": small["dynamic"]["fps"] >= TARGET_FPS_SMALL,
-        "meets_target_cpu": small["dynamic"]["cpu_fps"] >= TARGET_FPS_SMALL,
+        "meets_target_cpu": meets_target_cpu,
         "paper_30000_frames_160x120_minutes": {
             "one_core_wall": wall_minutes,
             "one_core_cpu": cpu_minutes,
@@ -193,7 +206,7 @@ def main():
         "load_average_1min_at_end": os.getloadavg()[0],
         "cpu_count": os.cpu_count(),
     }
-    save_json(args.output, summary)
+    save_json(output, summary)
     for result in results:
         width, height = result["image_size"]
         print(
@@ -208,6 +221,27 @@ def main():
         f"30,000 frames at 160x120: {wall_minutes:.1f} min wall on one core"
         f" ({cpu_minutes:.1f} min of CPU)"
     )
+    return summary
+
+
+def main(argv=None):
+    """The command line: each option of :func:`run` as a flag (left out: its default); with
+    ``--todays-setting`` the child process of one image size (``_run_todays_setting``)."""
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0], argument_default=argparse.SUPPRESS
+    )
+    parser.add_argument("--output", required=True, help="JSON file to write")
+    parser.add_argument("--n-frames", type=int)
+    parser.add_argument("--seed", type=int)
+    parser.add_argument("--todays-setting", help=argparse.SUPPRESS)  # child: output directory
+    parser.add_argument("--size", type=int, nargs=2, help=argparse.SUPPRESS)
+    options = vars(parser.parse_args(argv))
+    if "todays_setting" in options:  # the child: its timing to that folder, no JSON
+        _todays_setting(
+            options["todays_setting"], options["size"], options["n_frames"], options["seed"]
+        )
+    else:
+        run(**options)
 
 
 if __name__ == "__main__":

@@ -34,6 +34,9 @@ def test_runs_both_core_counts_from_clean_copies(tmp_path):
     one, two = bench["runs"]["1"], bench["runs"]["2"]
     assert bench["speedup"] == pytest.approx(one["wall_s"] / two["wall_s"])
     assert bench["meets_target"] == (bench["speedup"] >= 1.7)
+    # the summary of every benchmark: the time on the more cores beside its target
+    assert bench["seconds"] == two["wall_s"]
+    assert bench["target_seconds"] == pytest.approx(one["wall_s"] / 1.7)
     trials = len(TINY["arcube"]["n_objects"]) * len(TINY["arcube"]["planners"])
     for cores, run in (1, one), (2, two):
         # each copy started clean: exactly the sweep's jobs, timed inside the measured run
@@ -50,7 +53,7 @@ def test_runs_both_core_counts_from_clean_copies(tmp_path):
 def test_cores_must_grow(tmp_path):
     result = _bench(tmp_path, "--cores", "2", "1")
     assert result.returncode != 0
-    assert "--cores 2 1: expected 1 <= FEW < MANY" in result.stderr
+    assert "cores=[2, 1]: expected [few, many] with 1 <= few < many" in result.stderr
     assert not (tmp_path / "cores.json").exists()
 
 

@@ -34,7 +34,10 @@ def test_clean(command):
     )
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     if command[0] == "snakemake":  # plain snakemake in the repository takes the default profile
-        assert "Using workflow specific profile profiles/default" in result.stdout + result.stderr
+        assert (
+            "Using workflow specific profile workflow/profiles/default"
+            in result.stdout + result.stderr
+        )
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)

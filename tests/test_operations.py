@@ -2,6 +2,7 @@
 
 import ast
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -127,7 +128,7 @@ def test_the_conda_pip_section_installs_the_project_wherever_the_file_is_copied(
     assert project == REPO and 'name = "psr-workbench"' in (project / "pyproject.toml").read_text()
 
 
-RULE_FILES = [REPO / "Snakefile", *sorted((REPO / "workflow" / "rules").glob("*.smk"))]
+RULE_FILES = [REPO / "workflow" / "Snakefile", *sorted((REPO / "workflow" / "rules").glob("*.smk"))]
 
 
 @pytest.mark.parametrize("path", RULE_FILES, ids=lambda p: p.name)
@@ -139,6 +140,33 @@ def test_every_rule_explains_itself_in_one_line(path):
             docstring = lines[number + 1].strip()
             assert docstring.startswith('"""') and docstring.endswith('"""'), line
             assert len(docstring) > 10, line
+
+
+BENCHMARKS = sorted((REPO / "benchmarks").glob("bench_*.py"))
+
+
+@pytest.mark.parametrize("path", BENCHMARKS, ids=lambda p: p.stem)
+def test_every_benchmark_is_a_function_its_command_line_calls(path):
+    """``run(output, *, option=default, ...)`` (what workflow/scripts/bench.py calls); ``main``
+    parses the command line and calls it."""
+    body = ast.parse(path.read_text()).body
+    functions = {node.name: node for node in body if isinstance(node, ast.FunctionDef)}
+    arguments = functions["run"].args
+    assert [argument.arg for argument in arguments.args] == ["output"]
+    assert arguments.vararg is None and arguments.kwarg is None
+    assert arguments.kwonlyargs and None not in arguments.kw_defaults  # every option has a default
+    calls = [node.func for node in ast.walk(functions["main"]) if isinstance(node, ast.Call)]
+    assert "run" in [ast.unparse(call) for call in calls]
+
+
+def test_benchmark_rules_name_their_module_and_hold_no_path():
+    """Each rule names its module and passes keyword options: no absolute path, no flags."""
+    rules = (REPO / "workflow" / "rules" / "bench.smk").read_text()
+    names = re.findall(r'^        benchmark="(\w+)",$', rules, flags=re.MULTILINE)
+    assert len(names) == rules.count('"../scripts/bench.py"') == 6
+    assert {f"{name}.py" for name in names} <= {path.name for path in BENCHMARKS}
+    assert '"--' not in rules
+    assert not [path.name for path in RULE_FILES if "workflow.basedir" in path.read_text()]
 
 
 @pytest.mark.workflow
@@ -160,7 +188,8 @@ def test_a_benchmark_rule_runs_without_the_venv_on_path(tmp_path):
     bench = json.loads((workdir / target).read_text())
     assert bench["greedy_mi"]["max_abs_gain_difference_bits"] < 1e-9
     log = (workdir / "results" / "logs" / "bench_arcube.log").read_text()
-    assert "bench_arcube_planner.py --n-objects 10" in log
+    assert "bench_arcube_planner.run(output='results/bench/arcube_planner.json'," in log
+    assert "n_objects=10," in log
 
 
 @pytest.mark.workflow
@@ -216,10 +245,47 @@ def test_a_stale_lock_is_removed_and_a_live_one_left_alone(tmp_path):
     assert (locks / "0.output.lock").exists()
 
 
-def test_the_default_profile_is_where_snakemake_looks_for_it():
-    """Snakemake's default workflow profile is profiles/default beside the Snakefile; the
-    lint test (tests/test_lint.py) sees plain snakemake in the repository take it."""
-    assert (REPO / "profiles" / "default").resolve() == REPO / "workflow" / "profiles" / "default"
+def test_the_layout_is_the_catalogs():
+    """Snakemake finds workflow/Snakefile from the repository and its default workflow profile
+    beside it (profiles/default next to the Snakefile; tests/test_lint.py sees plain snakemake
+    take it); the tiny config is .test/config/config.yaml."""
+    assert (REPO / "workflow" / "Snakefile").is_file() and not (REPO / "Snakefile").exists()
+    assert (REPO / "workflow" / "profiles" / "default" / "config.yaml").is_file()
+    assert not (REPO / "profiles").exists()
+    assert TINY == yaml.safe_load((REPO / ".test" / "config" / "config.yaml").read_text())
+    catalog = yaml.safe_load((REPO / ".snakemake-workflow-catalog.yml").read_text())
+    assert catalog["usage"]["software-stack-deployment"]["conda"] is True
+
+
+DEPLOYING = """configfile: "config/config.yaml"
+
+
+module psr:
+    snakefile:
+        "{snakefile}"
+    config:
+        config
+
+
+use rule * from psr
+"""
+
+
+@pytest.mark.workflow
+def test_the_workflow_deploys_as_a_module_from_another_folder(tmp_path):
+    """Another workflow's Snakefile uses this one as a module: every rule, with the deploying
+    folder's own config, plans from there (a dry run)."""
+    (tmp_path / "workflow").mkdir()
+    (tmp_path / "workflow" / "Snakefile").write_text(
+        DEPLOYING.format(snakefile=REPO / "workflow" / "Snakefile")
+    )
+    (tmp_path / "config").mkdir()
+    (tmp_path / "config" / "config.yaml").write_text(yaml.safe_dump(TINY))
+    result = run_snakemake(tmp_path, "--dry-run", "--cores", "1", "--printshellcmds")
+    assert result.returncode == 0, result.stderr[-3000:]
+    for rule in ("compare_validate", "inhand_point", "srl_represent", "bench_tpsr", "all"):
+        assert f"rule {rule}:" in result.stdout or f"localrule {rule}:" in result.stdout, rule
+    assert not (tmp_path / "results").exists()
 
 
 def _report_calls(text):

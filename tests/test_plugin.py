@@ -177,7 +177,8 @@ def test_plugin_files_are_the_only_additions(plugged):
         path.name for path in (REPO / "workflow" / "rules").glob("*.smk")
     }
     assert added == {"toy.smk"}
-    assert Path(plugged / "Snakefile").read_text() == (REPO / "Snakefile").read_text()
+    snakefile = Path("workflow", "Snakefile")
+    assert (plugged / snakefile).read_text() == (REPO / snakefile).read_text()
 
 
 TOY_MODEL = '''

@@ -7,6 +7,7 @@ from psrcore.experiments.results_page import (
     compare_matrix,
     goal_matrix,
     interval_text,
+    published_page,
     results_page,
 )
 
@@ -61,3 +62,11 @@ def test_a_section_whose_experiment_did_not_run_is_left_out():
     page = results_page({"git_commit": "abc"}, {}, {"claims": "| claim |\n| x |"})
     assert "`abc`" in page and "## Claims" in page and "| x |" in page
     assert "## Comparison" not in page and "## Arm" not in page
+
+
+def test_the_published_page_names_the_command_that_rebuilds_it():
+    page = results_page({"git_commit": "abc"}, {}, {"claims": "| claim |\n| x |"})
+    published = published_page(page, ["config/paper.yaml"])
+    command = "snakemake --cores 2 --configfile config/paper.yaml publish_results"
+    assert published.startswith(f"# Measured results\n\nPublished by `{command}`.\n")
+    assert published.endswith(page.partition("\n")[2])

@@ -8,7 +8,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from psrcore.utils import build_info, log_progress, log_to_file, run_index, save_run_params
+from psrcore.utils import (
+    build_info,
+    log_progress,
+    log_to_file,
+    run_index,
+    save_json,
+    save_run_params,
+)
 from psrcore.utils.runs import missing_metrics, point_metrics
 
 TIDY = pd.DataFrame(
@@ -92,6 +99,31 @@ def test_run_index_one_wide_row_per_job(tmp_path):
     # this process imported psrcore.utils.runs, so the job's sources name it
     assert "psrcore/utils/runs.py" in saved["provenance"]["sources"]
     assert index["git_commit"].tolist() == [saved["provenance"]["git_commit"]] * 2
+
+
+def test_run_index_reads_the_summary_at_the_top_of_a_benchmark_json(tmp_path):
+    point = _point(tmp_path, "a", 3)
+    summary = {"seconds": 1.2, "target_seconds": 5.0, "meets_target": True}
+    save_json(tmp_path / "tpsr.json", {**summary, "fit": {"vectorised_s": 1.2}})
+    (tmp_path / "bench_tpsr.tsv").write_text("s\th:m:s\tmax_rss\tcpu_time\n9.0\t0:00:09\t1\t9\n")
+    bench = {
+        "experiment": "bench",
+        "rule": "bench_tpsr",
+        "method": "tpsr",
+        "json": tmp_path / "tpsr.json",
+        "benchmark": tmp_path / "bench_tpsr.tsv",
+        "threads": 2,
+    }
+    build = {"git_commit": "unknown", "git_dirty": "unknown", "python": "3", "versions": {}}
+    index = run_index([point, bench], build)
+    metrics = ["success_rate", "seconds", "target_seconds", "meets_target"]
+    assert list(index.columns[4:8]) == metrics
+    row = index.iloc[1]
+    assert row[list(summary)].tolist() == [1.2, 5.0, 1.0] and pd.isna(row["success_rate"])
+    assert (row["wall_s"], row["threads"], row["code_changed"]) == (9.0, 2, True)  # no provenance
+    assert missing_metrics(index, [point, bench]) == []
+    index.loc[1, "meets_target"] = np.nan
+    assert missing_metrics(index, [point, bench]) == [("bench", 1, "meets_target")]
 
 
 def _git(root, *args):

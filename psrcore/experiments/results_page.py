@@ -111,3 +111,12 @@ def results_page(build, tables, markdown):
         if text is not None:
             parts += ["", f"## {title}", "", text.strip()]
     return "\n".join(parts) + "\n"
+
+
+def published_page(page, configfiles):
+    """``page`` (the run's ``results/results.md``) as ``docs/results.md``: the same text under
+    a line naming the command that wrote it, so a reader can rebuild every number."""
+    command = " ".join(["snakemake --cores 2", *(f"--configfile {f}" for f in configfiles),
+                        "publish_results"])  # fmt: skip
+    title, _, rest = page.partition("\n")
+    return f"{title}\n\nPublished by `{command}`.\n{rest}"

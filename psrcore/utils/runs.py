@@ -35,6 +35,9 @@ PACKAGES = (
     "drake",
 )
 TIMING_COLUMNS = ("wall_s", "max_rss_mb", "cpu_s")
+# the summary at the top level of every benchmark's JSON (benchmarks/bench_*.py): the headline
+# time in seconds, its target and whether the benchmark meets it (its metrics in the run index)
+BENCHMARK_SUMMARY = ("seconds", "target_seconds", "meets_target")
 
 
 def plain(value):
@@ -199,13 +202,6 @@ def read_benchmark(path):
     return {name: float(record[name]) for name in ("wall_s", "max_rss_mb", "cpu_s")}
 
 
-def _json_path(data, dotted):
-    """The number at ``dotted`` ("a.b.0.c": keys of objects, indices of lists)."""
-    for key in dotted.split("."):
-        data = data[int(key)] if isinstance(data, list) else data[key]
-    return float(data)
-
-
 def run_index(runs, build, root=SOURCE_ROOT):
     """One row per job: experiment, method, sweep parameters, metrics, timing, provenance.
 
@@ -216,8 +212,8 @@ def run_index(runs, build, root=SOURCE_ROOT):
         ``point`` (parameter -> value), ``method`` (the parameter shown as ``method``),
         ``tables`` (file name -> path), ``metrics`` (see :func:`point_metrics`),
         ``params`` (path of its ``params.json``), ``benchmark`` (TSV path), ``run_dir``.
-        Benchmarks: ``experiment``, ``rule``, ``method``, ``json`` (path), ``metrics``
-        (column -> dotted key in the JSON), ``benchmark``, ``threads``.
+        Benchmarks: ``experiment``, ``rule``, ``method``, ``json`` (path; its
+        :data:`BENCHMARK_SUMMARY` are the row's metrics), ``benchmark``, ``threads``.
     build : dict
         :func:`build_info` of this build (python and package versions of every row).
     root : path, default the folder holding psrcore
@@ -243,7 +239,7 @@ def run_index(runs, build, root=SOURCE_ROOT):
             row["run_dir"] = run["run_dir"]
         else:
             recorded = load_json(run["json"])
-            row.update({col: _json_path(recorded, key) for col, key in run["metrics"].items()})
+            row.update({key: float(recorded[key]) for key in BENCHMARK_SUMMARY})
             row["threads"] = run["threads"]
             row["run_dir"] = str(Path(run["json"]).parent)
         row.update(read_benchmark(run["benchmark"]))
@@ -260,7 +256,7 @@ def run_index(runs, build, root=SOURCE_ROOT):
         values = table[key].dropna()
         if pd.api.types.is_numeric_dtype(values) and (values % 1 == 0).all():
             table[key] = table[key].astype("Int64")
-    metrics = _ordered(m for run in runs for m in run["metrics"])
+    metrics = _ordered(m for run in runs for m in _metrics(run))
     front = ["experiment", "method", *parameters, *metrics, *TIMING_COLUMNS, "threads"]
     return table[front + [c for c in table.columns if c not in front]]
 
@@ -288,12 +284,18 @@ def _ordered(names):
     return list(dict.fromkeys(names))
 
 
+def _metrics(run):
+    """The metric columns of one job of :func:`run_index`."""
+    return run["metrics"] if "point" in run else BENCHMARK_SUMMARY
+
+
 def missing_metrics(index, runs):
-    """``(experiment, row, metric)`` for every metric its run declares that a row of the
-    :func:`run_index` of ``runs`` lacks (row ``i`` is run ``i``)."""
+    """``(experiment, row, metric)`` for every metric of its run (a point's ``metrics``, a
+    benchmark's :data:`BENCHMARK_SUMMARY`) that a row of the :func:`run_index` of ``runs``
+    lacks (row ``i`` is run ``i``)."""
     missing = []
     for i, run in enumerate(runs):
-        for metric in run["metrics"]:
+        for metric in _metrics(run):
             if metric not in index or pd.isna(index.at[i, metric]):
                 missing.append((run["experiment"], i, metric))
     return missing

@@ -1,6 +1,6 @@
-# Performance benchmarks (benchmarks/), each beside a plain reference in the same run.
-import json
-
+# Performance benchmarks (benchmarks/), each beside a plain reference in the same run: each
+# rule names its module (params.benchmark) and the keyword arguments of its `run`
+# (params.options), which scripts/bench.py calls.
 from psrcore.experiments.inhand import shown_features
 
 BENCH_TARGETS = [
@@ -43,15 +43,15 @@ rule bench_arcube:
     resources:
         **get_resources("bench_arcube"),
     params:
-        benchmark=f"{workflow.basedir}/benchmarks/bench_arcube_planner.py",
+        benchmark="bench_arcube_planner",
         options={
-            "--n-objects": ARCUBE["bench"]["n_objects"],
-            "--beliefs": ARCUBE["bench"]["beliefs"],
-            "--reference-beliefs": ARCUBE["bench"]["reference_beliefs"],
-            "--lookahead-trials": ARCUBE["bench"]["lookahead_trials"],
-            "--entropy-threshold": ARCUBE["entropy_threshold"],
-            "--detection-noise": ARCUBE["detection_noise"],
-            "--threads": workflow.cores,
+            "n_objects": ARCUBE["bench"]["n_objects"],
+            "beliefs": ARCUBE["bench"]["beliefs"],
+            "reference_beliefs": ARCUBE["bench"]["reference_beliefs"],
+            "lookahead_trials": ARCUBE["bench"]["lookahead_trials"],
+            "entropy_threshold": ARCUBE["entropy_threshold"],
+            "detection_noise": ARCUBE["detection_noise"],
+            "threads": workflow.cores,
         },
     script:
         "../scripts/bench.py"
@@ -72,9 +72,9 @@ rule bench_tpsr:
     resources:
         **get_resources("bench_tpsr"),
     params:
-        benchmark=f"{workflow.basedir}/benchmarks/bench_tpsr.py",
+        benchmark="bench_tpsr",
         options={
-            "--threads": workflow.cores,
+            "threads": workflow.cores,
         },
     script:
         "../scripts/bench.py"
@@ -106,27 +106,29 @@ rule bench_inhand:
     resources:
         **get_resources("bench_inhand"),
     params:
-        benchmark=f"{workflow.basedir}/benchmarks/bench_inhand.py",
+        benchmark="bench_inhand",
         options=lambda wildcards, input: {
-            "--n-actions": INHAND["bench"]["actions"],
-            "--train": list(input.train),
-            "--selection": input.selection,
-            "--plan-selection": input.plan_selection,
-            "--fitted": input.fitted,
-            "--point": json.dumps(
-                {
-                    "features": shown_features(INHAND["features"]),
-                    **{k: INHAND["figures"][k] for k in ("rank", "n_windows", "seed")},
-                }
-            ),
-            "--model": json.dumps(INHAND["model"]),
-            "--space": json.dumps(INHAND["space"]),
-            "--tune": json.dumps(INHAND.get("tune", {})),
-            "--plan-tune": json.dumps(INHAND_PLAN_TUNE),
-            "--policies": INHAND["policies"],
-            "--goals-max-steps": INHAND["bench"]["goals_max_steps"],
-            "--time-steps": INHAND["bench"].get("time_steps", []),
-            "--fidelity-actions": INHAND["bench"].get("fidelity_actions", []),
+            "n_actions": INHAND["bench"]["actions"],
+            "train": [str(path) for path in input.train],
+            "selection": str(input.selection),
+            "plan_selection": str(input.plan_selection),
+            "fitted": str(input.fitted),
+            "point": {
+                "features": shown_features(INHAND["features"]),
+                **{k: INHAND["figures"][k] for k in ("rank", "n_windows", "seed")},
+            },
+            "model": INHAND["model"],
+            "space": INHAND["space"],
+            "tune": INHAND.get("tune", {}),
+            "plan_tune": INHAND_PLAN_TUNE,
+            "policies": INHAND["policies"],
+            "goals_max_steps": INHAND["bench"]["goals_max_steps"],
+            # the config's optional settings where it has them, else the benchmark's defaults
+            **{
+                key: value
+                for key, value in INHAND["bench"].items()
+                if key in ("time_steps", "fidelity_actions")
+            },
         },
     script:
         "../scripts/bench.py"
@@ -147,17 +149,17 @@ rule bench_hsepsr:
     resources:
         **get_resources("bench_hsepsr"),
     params:
-        benchmark=f"{workflow.basedir}/benchmarks/bench_hsepsr.py",
+        benchmark="bench_hsepsr",
         options={
-            "--frames": WAM["bench"]["hsepsr_frames"],
-            "--small-frames": WAM["bench"]["hsepsr_small_frames"],
-            "--dense-frames": WAM["bench"]["hsepsr_dense_frames"],
-            "--rank": WAM["bench"]["hsepsr_rank"],
-            "--steps": WAM["bench"]["hsepsr_steps"],
-            "--dense-steps": WAM["bench"]["hsepsr_steps"],
-            "--starts": WAM["bench"]["hsepsr_starts"],
-            "--batch-steps": WAM["bench"]["hsepsr_batch_steps"],
-            "--threads": workflow.cores,
+            "frames": WAM["bench"]["hsepsr_frames"],
+            "small_frames": WAM["bench"]["hsepsr_small_frames"],
+            "dense_frames": WAM["bench"]["hsepsr_dense_frames"],
+            "rank": WAM["bench"]["hsepsr_rank"],
+            "steps": WAM["bench"]["hsepsr_steps"],
+            "dense_steps": WAM["bench"]["hsepsr_steps"],
+            "starts": WAM["bench"]["hsepsr_starts"],
+            "batch_steps": WAM["bench"]["hsepsr_batch_steps"],
+            "threads": workflow.cores,
         },
     script:
         "../scripts/bench.py"
@@ -178,10 +180,10 @@ rule bench_wam:
     resources:
         **get_resources("bench_wam"),
     params:
-        benchmark=f"{workflow.basedir}/benchmarks/bench_wam.py",
+        benchmark="bench_wam",
         options={
-            "--n-frames": WAM["bench"]["wam_frames"],
-            "--seed": WAM_DATA["seed"],
+            "n_frames": WAM["bench"]["wam_frames"],
+            "seed": WAM_DATA["seed"],
         },
     script:
         "../scripts/bench.py"
@@ -202,14 +204,12 @@ rule bench_cores:
     resources:
         **get_resources("bench_cores"),
     params:
-        benchmark=f"{workflow.basedir}/benchmarks/bench_cores.py",
+        benchmark="bench_cores",
         options={
-            "--cores": [1, workflow.cores],
+            "cores": [1, workflow.cores],
             # the runs get this run's config: its --configfile files and --config values
-            "--configfile": [
-                str(path) for path in workflow.config_settings.configfiles
-            ],
-            "--config": workflow.config_settings.config_args,
+            "configfile": [str(path) for path in workflow.config_settings.configfiles],
+            "config": list(workflow.config_settings.config_args),
         },
     script:
         "../scripts/bench.py"

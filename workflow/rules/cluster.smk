@@ -6,7 +6,7 @@ import os
 # section from there, so a relative `-e ..` would point into the conda prefix: the files
 # (workflow/envs/psrcore.yaml, envs_drake/environment.yaml) install `-e ${PSR_WORKBENCH_ROOT}`,
 # which pip expands from this process's environment, inherited by `conda env create`.
-os.environ.setdefault("PSR_WORKBENCH_ROOT", workflow.basedir)
+os.environ.setdefault("PSR_WORKBENCH_ROOT", str(PROJECT_ROOT))
 
 
 def get_resources(rule_name):

@@ -2,13 +2,12 @@
 # sweep from its declaration (psrcore.experiments.<name>.DECLARATION) and registers it here;
 # the run index, the report and `rule all` read the registry (ARCHITECTURE.md).
 import importlib
-import itertools
 
-import pandas as pd
 from snakemake.utils import Paramspace
 
+from psrcore.experiments import sweeps
 from psrcore.experiments.declaration import SELECTED_VARIANT
-from psrcore.selection import candidate_grid
+from psrcore.experiments.sweeps import check_splits, require_member
 
 EXPERIMENTS = {}
 
@@ -52,67 +51,29 @@ def check_world(key, scenario, overrides):
         raise ValueError(f"config key {key}: {error}") from error
 
 
-def require_member(key, value, allowed_key, allowed):
-    if value not in allowed:
-        raise ValueError(
-            f"config key {key}={value!r} must be one of {allowed_key}={allowed}"
-        )
+def space(frame):
+    """The Paramspace of a sweep frame (psrcore.experiments.sweeps)."""
+    return Paramspace(frame.reset_index(drop=True))
 
 
 def sweep_space(rows, columns):
     """A Paramspace of ``rows`` (an iterable of tuples) with ``columns``."""
-    return Paramspace(pd.DataFrame(list(rows), columns=columns))
+    return space(sweeps.points(rows, columns))
 
 
 def product_space(section, axes):
-    """The Paramspace of every combination of the config lists ``section[plural]``.
-
-    ``axes`` maps a column to its config key (a list), e.g. {"rank": "ranks"}.
-    """
-    lists = [section[key] for key in axes.values()]
-    return sweep_space(itertools.product(*lists), list(axes))
+    """The Paramspace of every combination of the config lists ``section[plural]``."""
+    return space(sweeps.product_points(section, axes))
 
 
-def with_variants(declaration, space, section):
-    """``space`` with a ``variant`` column: selected, and each configured paper rule."""
-    rows = [
-        (*row, variant)
-        for row in space.dataframe.itertuples(index=False)
-        for variant in declaration.variants(
-            getattr(row, declaration.method_axis), section.get("paper_rules", [])
-        )
-    ]
-    return sweep_space(rows, [*space.dataframe.columns, "variant"])
+def with_variants(declaration, space_, section):
+    """``space_`` with a ``variant`` column: selected, and each configured paper rule."""
+    return space(sweeps.with_variants(declaration, space_.dataframe, section))
 
 
-def with_candidates(declaration, space, section, key="tune"):
-    """Validation points: every row of ``space`` its method tunes x each candidate of ``key``."""
-    tune = section.get(key, {})
-    grid = candidate_grid(tune)
-    columns = list(space.dataframe.columns) + list(tune)
-    rows = []
-    for row in space.dataframe.itertuples(index=False):
-        method = getattr(row, declaration.method_axis)
-        if declaration.tuned_names(method, tune, key):
-            rows += [(*row, *candidate.values()) for candidate in grid]
-    return sweep_space(rows, columns)
-
-
-def check_splits(experiment, splits):
-    """Splits must be non-empty and their seeds disjoint: ``{split: (first seed, count)}``."""
-    seen = {}
-    for split, (first, count) in splits.items():
-        if count < 1:
-            raise ValueError(
-                f"config: the {experiment} {split} split is empty ({count})"
-            )
-        for other, (start, n) in seen.items():
-            if first < start + n and start < first + count:
-                raise ValueError(
-                    f"config: the {experiment} {split} seeds [{first}, {first + count}) "
-                    f"overlap the {other} seeds [{start}, {start + n})"
-                )
-        seen[split] = (first, count)
+def with_candidates(declaration, space_, section, key="tune"):
+    """Validation points: every row of ``space_`` its method tunes x each candidate."""
+    return space(sweeps.with_candidates(declaration, space_.dataframe, section, key))
 
 
 def split_files(experiment, split, count):
@@ -127,12 +88,9 @@ def point_files(experiment, name, space):
     ]
 
 
-def select_space(space, **values):
-    """The rows of ``space`` whose columns equal ``values``."""
-    frame = space.dataframe
-    for column, value in values.items():
-        frame = frame[frame[column] == value]
-    return Paramspace(frame)
+def select_space(space_, **values):
+    """The rows of ``space_`` whose columns equal ``values``."""
+    return space(sweeps.select_points(space_.dataframe, **values))
 
 
 def point_labels(space):

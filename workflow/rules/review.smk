@@ -4,6 +4,7 @@
 
 # cheap jobs run on the submitting host, not as cluster jobs
 localrules:
+    publish_results,
     results_page,
     review_build,
     review_runs,
@@ -53,9 +54,7 @@ rule review_runs:
                 name: entry["declaration"].metric_names()
                 for name, entry in EXPERIMENTS.items()
             },
-            "bench": sorted(
-                {col for b in BENCHMARKS.values() for col in b["metrics"]}
-            ),
+            "bench": list(BENCHMARK_SUMMARY),
         },
         parameters={
             name: [
@@ -167,3 +166,21 @@ rule results_page:
     threads: 1
     script:
         "../scripts/results_page.py"
+
+
+rule publish_results:
+    """docs/results.md: this run's results page for the repository (asked for by name)."""
+    input:
+        page="results/results.md",
+    output:
+        page="docs/results.md",
+    log:
+        "results/logs/publish_results.log",
+    conda:
+        "../envs/psrcore.yaml"
+    threads: 1
+    params:
+        # the config files of the run, as a reader would pass them
+        configfiles=[os.path.relpath(path) for path in workflow.configfiles],
+    script:
+        "../scripts/publish_results.py"

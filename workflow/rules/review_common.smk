@@ -6,55 +6,19 @@
 # Convention of a point rule: it writes its tidy tables (experiment, method, <params...>,
 # seed, [keys...], metric, value) and params.json into results/<experiment>/<point>/ and
 # its benchmark to results/benchmarks/<rule>/<point>.tsv.
-from psrcore.utils.runs import build_info
+from psrcore.utils.runs import BENCHMARK_SUMMARY, build_info
 
-# Benchmarks (one job each): column -> dotted key of the JSON they write.
+# Benchmarks (one job each): its rule and the JSON it writes, whose top level holds the summary
+# of every benchmark (BENCHMARK_SUMMARY: seconds, target_seconds, meets_target)
 BENCHMARKS = {
     "arcube_planner": {
         "rule": "bench_arcube",
         "json": "results/bench/arcube_planner.json",
-        "metrics": {
-            "seconds": "greedy_mi.outcome_statistics.median_s",
-            "target_seconds": "greedy_mi.target_median_s",
-            "meets_target": "meets_target",
-        },
     },
-    "tpsr": {
-        "rule": "bench_tpsr",
-        "json": "results/bench/tpsr.json",
-        "metrics": {
-            "seconds": "fit.vectorised_s",
-            "target_seconds": "fit.target_s",
-            "meets_target": "fit.meets_target",
-        },
-    },
-    "inhand": {
-        "rule": "bench_inhand",
-        "json": "results/bench/inhand.json",
-        "metrics": {
-            "seconds": "seconds_per_action",
-            "target_seconds": "target_seconds_per_action",
-            "meets_target": "meets_target",
-        },
-    },
-    "hsepsr": {
-        "rule": "bench_hsepsr",
-        "json": "results/bench/hsepsr.json",
-        "metrics": {
-            "seconds": "low_rank.fit_s",
-            "target_seconds": "targets.fit_s",
-            "meets_target": "meets_targets.fit",
-        },
-    },
-    "wam": {
-        "rule": "bench_wam",
-        "json": "results/bench/wam.json",
-        "metrics": {
-            "seconds": "seconds_per_frame_64x48",
-            "target_seconds": "target_seconds_per_frame",
-            "meets_target": "meets_target_cpu",
-        },
-    },
+    "tpsr": {"rule": "bench_tpsr", "json": "results/bench/tpsr.json"},
+    "inhand": {"rule": "bench_inhand", "json": "results/bench/inhand.json"},
+    "hsepsr": {"rule": "bench_hsepsr", "json": "results/bench/hsepsr.json"},
+    "wam": {"rule": "bench_wam", "json": "results/bench/wam.json"},
 }
 BENCH_CATEGORY = "Benchmarks"
 CATEGORY = {name: e["declaration"].category for name, e in EXPERIMENTS.items()}
@@ -62,7 +26,7 @@ CATEGORY["bench"] = BENCH_CATEGORY
 
 
 # Run index (rules in review.smk)
-BUILD = build_info(workflow.basedir)
+BUILD = build_info(PROJECT_ROOT)
 REVIEW_EXPERIMENTS = [*EXPERIMENTS, "bench"]
 
 
@@ -101,7 +65,6 @@ def get_runs():
                 "rule": bench["rule"],
                 "method": name,
                 "json": bench["json"],
-                "metrics": bench["metrics"],
                 "benchmark": f"results/benchmarks/{bench['rule']}.tsv",
                 "threads": workflow.cores,
             }

@@ -1,6 +1,8 @@
 # Paper 002: KNN-MSE, NIEQA and GTC of every learned state representation of the workbench.
 # One srl_represent job per data set, seed and representation (each independent of the others),
 # joined per data set and seed by srl_point: the sweep point of the run index.
+import itertools
+
 from psrcore.experiments.srl import DECLARATION as SRL_DECLARATION
 from psrcore.experiments.srl import CATALOGUE_PREFIX as SRL_CATALOGUE_PREFIX
 from psrcore.experiments.srl import METHODS as SRL_METHODS
@@ -29,7 +31,9 @@ SRL_METHOD_SPACE = sweep_space(
 )
 SRL_CATEGORY = SRL_DECLARATION.category
 # srl's seeds are data seeds: compare's models of each are scored on its worlds
-for _seed in SRL["seeds"] if set(SRL_DECLARATION.methods) & set(COMPARE["worlds"]) else []:
+for _seed in (
+    SRL["seeds"] if set(SRL_DECLARATION.methods) & set(COMPARE["worlds"]) else []
+):
     require_member("srl.seeds", _seed, "compare.seeds", COMPARE["seeds"])
 # the experiment point each data set's PSR is, per seed (its selected variant)
 SRL_PSR_POINT = {
