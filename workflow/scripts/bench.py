@@ -16,7 +16,7 @@ from psrcore.utils.runs import job_provenance
 
 log = log_to_file(snakemake.log[0])
 name, options = snakemake.params.benchmark, dict(snakemake.params.options)
-path = Path(snakemake.scriptdir).parents[1] / "benchmarks" / f"{name}.py"
+path = Path(snakemake.scriptdir).resolve().parents[1] / "benchmarks" / f"{name}.py"
 spec = importlib.util.spec_from_file_location(name, path)
 benchmark = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(benchmark)
