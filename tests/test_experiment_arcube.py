@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from psrcore.experiments.arcube import fig5_table, fig8_table, summarise, sweep_point_tables
+from psrcore.experiments.arcube import fig5_table, fig8_table, summarise, sweep, sweep_point_tables
 
 PARAMS = {
     "detection_noise": 0.05,
@@ -76,3 +76,16 @@ def test_fig8_table_carries_paper_numbers():
     table = fig8_table(summary)
     assert table["paper_mean_actions"].tolist() == [3.8]
     assert table["paper_planning_time_s"].tolist() == [0.26]
+
+
+def test_the_sweep_and_its_checks_come_from_the_module():
+    config = {"arcube": {"n_objects": [10, 100], "planners": ["greedy_mi", "random"],
+                         "seeds": [3, 4], "fig7": {"n_objects": 100}}}  # fmt: skip
+    swept = sweep(config)
+    assert len(swept.test) == 8 and list(swept.test.columns) == ["n_objects", "planner", "seed"]
+    assert swept.named["fig7"][["n_objects", "seed"]].drop_duplicates().values.tolist() == [
+        [100, 3]
+    ]
+    config["arcube"]["fig7"]["n_objects"] = 50
+    with pytest.raises(ValueError, match=r"arcube.fig7.n_objects=50 must be one of arcube.n_obj"):
+        sweep(config)

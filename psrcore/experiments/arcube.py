@@ -14,6 +14,7 @@ import pandas as pd
 
 from psrcore.domains.arcube import ARCubeWorld
 from psrcore.experiments.declaration import Experiment, Metric
+from psrcore.experiments.sweeps import Sweep, product_points, require_member, select_points
 from psrcore.planning.belief import MIPlanner, run_trials
 from psrcore.utils.plotting import pyplot
 from psrcore.utils.random import make_rng
@@ -34,7 +35,16 @@ DECLARATION = Experiment(
         Metric("mean_final_entropy_bits", "trials.csv", metric="final_entropy_bits"),
         Metric("planning_time_per_trial_s", "trials.csv", metric="planning_time_s"),
     ),
+    targets=(
+        "results/tables/arcube_summary.csv",
+        "results/tables/arcube_fig5_posterior.csv",
+        "results/tables/arcube_fig8.csv",
+        "results/figures/arcube_fig7_entropy.png",
+        "results/figures/arcube_fig8_scaling.png",
+    ),
 )
+# the settings of every planner (config arcube.<key>)
+PLANNER_KEYS = ("detection_noise", "entropy_threshold", "max_actions", "lookahead_depth")
 TRIAL_METRICS = (
     "true_object",
     "recognised_object",
@@ -51,6 +61,30 @@ PAPER_FIG8 = pd.DataFrame(
         "paper_planning_time_s": [0.26, 0.43, 2.29],
     }
 )
+
+
+def check_config(config):
+    """The cross-key checks of config ``arcube`` (the schema checks each key alone)."""
+    section = config["arcube"]
+    require_member(
+        "arcube.fig7.n_objects", section["fig7"]["n_objects"], "arcube.n_objects",
+        section["n_objects"],
+    )  # fmt: skip
+
+
+def sweep(config):
+    """Test points: every size x planner x seed; ``fig7``: Fig. 7's size at the first seed."""
+    check_config(config)
+    section = config["arcube"]
+    test = product_points(section, {"n_objects": "n_objects", "planner": "planners",
+                                    "seed": "seeds"})  # fmt: skip
+    fig7 = select_points(test, n_objects=section["fig7"]["n_objects"], seed=section["seeds"][0])
+    return Sweep(test, named={"fig7": fig7})
+
+
+def planner_params(section):
+    """The planner settings of config ``arcube`` (:func:`make_planner`'s keywords)."""
+    return {key: section[key] for key in PLANNER_KEYS}
 
 
 def make_planner(

@@ -118,6 +118,8 @@ class Experiment:
         The second stage's validation metric.
     plan_keys : tuple of str
         Table columns the second stage chooses per.
+    targets : tuple of str
+        What its target rule builds: the experiment's tables and figures under ``results/``.
     """
 
     name: str
@@ -134,6 +136,7 @@ class Experiment:
     plan_tunables: tuple = ()
     plan_metric: Metric | None = None
     plan_keys: tuple = ()
+    targets: tuple = ()
 
     def metric(self, name):
         """The :class:`Metric` called ``name``."""

@@ -1,45 +1,17 @@
 # Paper 003: mutual-information belief-space planning on ARcubes.
 from psrcore.experiments.arcube import DECLARATION as ARCUBE_DECLARATION
+from psrcore.experiments.arcube import planner_params as arcube_planner_params
+from psrcore.experiments.arcube import sweep as arcube_sweep
 
 ARCUBE = config["arcube"]
-require_member(
-    "arcube.fig7.n_objects",
-    ARCUBE["fig7"]["n_objects"],
-    "arcube.n_objects",
-    ARCUBE["n_objects"],
-)
-ARCUBE_SPACE = product_space(
-    ARCUBE, {"n_objects": "n_objects", "planner": "planners", "seed": "seeds"}
-)
-ARCUBE_PLANNER_PARAMS = {
-    key: ARCUBE[key]
-    for key in (
-        "detection_noise",
-        "entropy_threshold",
-        "max_actions",
-        "lookahead_depth",
-    )
-}
+ARCUBE_SWEEP = arcube_sweep(config)
+ARCUBE_SPACE = space(ARCUBE_SWEEP.test)
 ARCUBE_CATEGORY = ARCUBE_DECLARATION.category
 # Fig. 7: step tables of its size, every planner, the first seed
 ARCUBE_FIG7_STEPS = point_files(
-    "arcube",
-    "steps.csv",
-    select_space(
-        ARCUBE_SPACE, n_objects=ARCUBE["fig7"]["n_objects"], seed=ARCUBE["seeds"][0]
-    ),
+    "arcube", "steps.csv", space(ARCUBE_SWEEP.named["fig7"])
 )
-register_experiment(
-    ARCUBE_DECLARATION,
-    ARCUBE_SPACE,
-    [
-        "results/tables/arcube_summary.csv",
-        "results/tables/arcube_fig5_posterior.csv",
-        "results/tables/arcube_fig8.csv",
-        "results/figures/arcube_fig7_entropy.png",
-        "results/figures/arcube_fig8_scaling.png",
-    ],
-)
+register_experiment(ARCUBE_DECLARATION, ARCUBE_SPACE)
 
 
 wildcard_constraints:
@@ -85,7 +57,7 @@ rule arcube_trials:
     params:
         point=ARCUBE_SPACE.instance,
         trials=ARCUBE["trials"],
-        planner_params=ARCUBE_PLANNER_PARAMS,
+        planner_params=arcube_planner_params(ARCUBE),
     script:
         "../scripts/arcube_trials.py"
 
@@ -135,7 +107,7 @@ rule arcube_fig5:
     threads: 1
     params:
         run=ARCUBE["fig5"],
-        planner_params=ARCUBE_PLANNER_PARAMS,
+        planner_params=arcube_planner_params(ARCUBE),
     script:
         "../scripts/arcube_fig5.py"
 

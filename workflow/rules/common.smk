@@ -15,21 +15,22 @@ EXPERIMENTS = {}
 def register_experiment(
     declaration,
     space,
-    targets,
+    targets=None,
     validation_space=None,
     split_data=None,
     point_metrics=None,
 ):
     """Plug an experiment into `rule all`, the run index, the report and selection.
 
-    ``split_data`` (split -> data files) lets other experiments read its data;
+    ``targets`` default to the declaration's; ``split_data`` (split -> data files) lets
+    other experiments read its data;
     ``point_metrics(row)`` (default: all of them) names the declaration's metrics that the
     point of a row of ``space`` has (a stage some points do not run has none there).
     """
     EXPERIMENTS[declaration.name] = {
         "declaration": declaration,
         "space": space,
-        "targets": targets,
+        "targets": list(declaration.targets if targets is None else targets),
         "validation_space": validation_space,
         "split_data": split_data,
         "point_metrics": point_metrics or (lambda row: declaration.metric_names()),
