@@ -2,7 +2,7 @@
 
 Greedy MI (eqs. 6, 8, 9) is timed on the beliefs its policy meets in real
 recognition runs (uniform start and every later posterior), beside today's code
-on the same beliefs in the same process (``psrcore.planning._reference``: one
+on the same beliefs in the same process (``psrcore._reference.mi_planner``: one
 dense joint table per action, and the plain loop over states). The two-step
 lookahead is timed per action over whole recognition runs, as the experiment
 records it (the plan cache on: the uniform start is planned once per planner),
@@ -23,13 +23,13 @@ import time
 
 import numpy as np
 
-from psrcore.domains.arcube import ARCubeWorld
-from psrcore.planning._reference import (
+from psrcore._reference.mi_planner import (
     action_costs_recursive,
     information_gains_loop,
     information_gains_per_action,
     select_action_reference,
 )
+from psrcore.domains.arcube import ARCubeWorld
 from psrcore.planning.belief import MIPlanner, run_trials
 from psrcore.utils import limit_blas_threads, save_json
 

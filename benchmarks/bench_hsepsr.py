@@ -10,7 +10,7 @@ In one run, capped to ``--threads`` BLAS threads:
 * filter update + prediction (steps/s, target >= 30) at T = 30,000 and at a
   smaller T, to show that the per-step cost does not grow with T, for
   ``mode="expected"`` and ``mode="map"`` (MAP scores every training frame);
-* the dense exact reference (:mod:`psrcore._hsepsr_reference`) at T = 2,000
+* the dense exact reference (:mod:`psrcore._reference.dense_hsepsr`) at T = 2,000
   (fit, steps/s) and its agreement with the low-rank model on the same data;
 * batched evaluation at T = 30,000 (target >= 1000 steps/s): ``--starts`` start points
   of ``--batch-steps`` steps each, filtered and predicted in both modes (one prior per
@@ -33,7 +33,7 @@ import tracemalloc
 
 import numpy as np
 
-from psrcore._hsepsr_reference import DenseHSEPSR
+from psrcore._reference.dense_hsepsr import DenseHSEPSR
 from psrcore.data import Trajectory
 from psrcore.hsepsr import HSEPSR
 from psrcore.utils import limit_blas_threads, make_rng, save_json

@@ -35,7 +35,7 @@ precomputed; a step costs O(r^2) per conjugate-gradient iteration plus
 O(r n_features) for the kernel of the new observation and the prediction, and
 never touches T. With rank >= T every sample is its own
 cluster, the factors are exact, and the model is the dense one
-(:mod:`psrcore._hsepsr_reference`).
+(:mod:`psrcore._reference.dense_hsepsr`).
 
 Predictions (eq. 21, §V-B.3) from ``mu_O = sum_c m^a_c mean_O(c)``:
 ``"expected"`` is the weighted average ``sum_c m^a_c obar_c`` of the

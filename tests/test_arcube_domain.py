@@ -5,9 +5,9 @@ import itertools
 import numpy as np
 import pytest
 
+from psrcore._reference.mi_planner import _outcome_distribution
 from psrcore.domains import _arcube_statistics
 from psrcore.domains.arcube import ACTIONS, ARCubeWorld
-from psrcore.planning._reference import _outcome_distribution
 from psrcore.planning.information import outcome_statistics
 
 

@@ -6,7 +6,7 @@ from linear_gaussian import LinearGaussianSystem
 from sklearn.base import clone
 
 from psrcore._hsepsr_batched import conjugate_gradient_many, map_argmax
-from psrcore._hsepsr_reference import DenseHSEPSR
+from psrcore._reference.dense_hsepsr import DenseHSEPSR
 from psrcore.baselines import KernelRegression, NearestNeighbor
 from psrcore.data import Trajectory
 from psrcore.hsepsr import HSEPSR, _conjugate_gradient, positive_weights

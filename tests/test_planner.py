@@ -3,14 +3,14 @@
 import numpy as np
 import pytest
 
-from psrcore.domains.arcube import ARCubeWorld
-from psrcore.planning._reference import (
+from psrcore._reference.mi_planner import (
     _outcome_distribution,
     action_costs_recursive,
     information_gains_loop,
     information_gains_per_action,
     select_action_reference,
 )
+from psrcore.domains.arcube import ARCubeWorld
 from psrcore.planning.belief import MIPlanner, entropy, run_trials
 
 

@@ -334,7 +334,7 @@ class MIPlanner:
         -------
         ndarray of shape (n_actions,)
             Expected cost of each first action; equal to the recursion one
-            posterior at a time (``psrcore.planning._reference``) up to rounding
+            posterior at a time (``psrcore._reference.mi_planner``) up to rounding
             (within 1e-12 actions, ``tests/test_planner.py``).
         """
         rows = np.arange(belief.shape[0]) if objects is None else np.asarray(objects)
