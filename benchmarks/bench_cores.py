@@ -7,7 +7,7 @@ Drake rules' conda file) twice into a temporary folder and, one after the other,
 ``--cores 2`` (``--cores A B``). The speed-up is the wall time of the first over that of the
 second, timed around each ``snakemake`` process. Beside it: the load average before and after
 each run (other work on the machine slows the runs unevenly) and each copy's own timing from
-its jobs' benchmark files (:mod:`psrcore.utils.timing`: per rule, and the run's CPU use, up to
+its jobs' benchmark files (:mod:`psrcore.experiments.timing`: per rule, and the run's CPU use, up to
 its newest file).
 Target: speed-up >= 1.7 on a quiet machine. The copies are removed afterwards. The summary
 (``seconds``, ``target_seconds``, ``meets_target``) is the wall time on the more cores beside
@@ -31,8 +31,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from psrcore.experiments.timing import benchmark_jobs, rule_timing, run_timing
 from psrcore.utils import save_json
-from psrcore.utils.timing import benchmark_jobs, rule_timing, run_timing
 
 REPO = Path(__file__).resolve().parents[1]
 TARGET_SPEEDUP = 1.7

@@ -52,7 +52,7 @@ class POMDPFileError(ValueError):
 
 
 class BenchmarkFileError(ValueError):
-    """A Snakemake ``benchmark:`` TSV that cannot be read as one (:mod:`psrcore.utils.timing`).
+    """A Snakemake ``benchmark:`` TSV that cannot be read as one (psrcore.experiments.timing).
 
     The message names the file and the column: an empty file, a header without a row, a
     missing ``s``, ``max_rss`` or ``cpu_time`` column, or a wall time ``s`` that is not a

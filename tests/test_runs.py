@@ -8,15 +8,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from psrcore.experiments.runs import missing_metrics, point_metrics, run_index
 from psrcore.utils import (
     build_info,
     log_progress,
     log_to_file,
-    run_index,
     save_json,
     save_run_params,
 )
-from psrcore.utils.runs import missing_metrics, point_metrics
 
 TIDY = pd.DataFrame(
     {
@@ -96,8 +95,8 @@ def test_run_index_one_wide_row_per_job(tmp_path):
     assert missing_metrics(index, runs) == [("x", 0, "success_rate"), ("x", 1, "other")]
     saved = json.loads((tmp_path / "n~3" / "method~a" / "params.json").read_text())
     assert saved["params"] == {"point": {"n": 3}} and saved["threads"] == 1
-    # this process imported psrcore.utils.runs, so the job's sources name it
-    assert "psrcore/utils/runs.py" in saved["provenance"]["sources"]
+    # this process imported psrcore.utils.provenance, so the job's sources name it
+    assert "psrcore/utils/provenance.py" in saved["provenance"]["sources"]
     assert index["git_commit"].tolist() == [saved["provenance"]["git_commit"]] * 2
 
 
@@ -156,7 +155,7 @@ def toy_tree(tmp_path, monkeypatch):
 def test_job_provenance_names_the_commit_and_the_imported_sources(toy_tree):
     import hashlib
 
-    from psrcore.utils.runs import changed_sources, job_provenance
+    from psrcore.utils.provenance import changed_sources, job_provenance
 
     provenance = job_provenance(toy_tree, packages=("toy",))
     assert provenance["git_commit"] == _git(toy_tree, "rev-parse", "HEAD")
@@ -172,7 +171,7 @@ def test_job_provenance_names_the_commit_and_the_imported_sources(toy_tree):
 
 
 def test_run_index_flags_rows_whose_code_changed(tmp_path, toy_tree):
-    from psrcore.utils.runs import job_provenance
+    from psrcore.utils.provenance import job_provenance
 
     runs = [_point(tmp_path, "a", 3), _point(tmp_path, "b", 5)]
     old = job_provenance(toy_tree, packages=("toy",))

@@ -1,4 +1,4 @@
-"""The run timing table from hand-written Snakemake benchmark files (psrcore.utils.timing)."""
+"""The run timing table from hand-written Snakemake benchmark files (psrcore.experiments.timing)."""
 
 import os
 
@@ -7,8 +7,8 @@ import pandas as pd
 import pytest
 
 from psrcore.exceptions import BenchmarkFileError
-from psrcore.utils.runs import read_benchmark
-from psrcore.utils.timing import benchmark_jobs, read_benchmark_file, rule_timing, run_timing
+from psrcore.experiments.runs import read_benchmark
+from psrcore.experiments.timing import benchmark_jobs, read_benchmark_file, rule_timing, run_timing
 
 HEADER = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
 

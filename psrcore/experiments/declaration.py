@@ -42,7 +42,7 @@ class Metric:
     where: str | None = None
 
     def run_index_spec(self):
-        """``{"table", "metric", "where"}`` for :func:`psrcore.utils.runs.point_metrics`."""
+        """``{"table", "metric", "where"}`` for :func:`psrcore.experiments.runs.point_metrics`."""
         spec = {"table": self.table, "metric": self.metric or self.name}
         if self.where:
             spec["where"] = self.where

@@ -2,8 +2,8 @@
 
 from psrcore.utils.io import atomic_path, load_json, load_npz, save_json, save_npz
 from psrcore.utils.logs import log_progress, log_to_file, progress_bar
+from psrcore.utils.provenance import build_info, save_run_params
 from psrcore.utils.random import make_rng
-from psrcore.utils.runs import build_info, run_index, save_run_params
 from psrcore.utils.tables import write_table
 from psrcore.utils.threads import limit_blas_threads
 
@@ -17,7 +17,6 @@ __all__ = [
     "load_npz",
     "make_rng",
     "progress_bar",
-    "run_index",
     "save_json",
     "save_npz",
     "save_run_params",

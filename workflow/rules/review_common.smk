@@ -6,7 +6,8 @@
 # Convention of a point rule: it writes its tidy tables (experiment, method, <params...>,
 # seed, [keys...], metric, value) and params.json into results/<experiment>/<point>/ and
 # its benchmark to results/benchmarks/<rule>/<point>.tsv.
-from psrcore.utils.runs import BENCHMARK_SUMMARY, build_info
+from psrcore.utils.provenance import build_info
+from psrcore.experiments.runs import BENCHMARK_SUMMARY
 
 # Benchmarks (one job each): its rule and the JSON it writes, whose top level holds the summary
 # of every benchmark (BENCHMARK_SUMMARY: seconds, target_seconds, meets_target)
@@ -31,7 +32,7 @@ REVIEW_EXPERIMENTS = [*EXPERIMENTS, "bench"]
 
 
 def get_runs():
-    """One manifest entry per job the run index covers (see psrcore.utils.runs.run_index)."""
+    """One manifest entry per job the run index covers (see psrcore.experiments.runs.run_index)."""
     runs = []
     for experiment, entry in EXPERIMENTS.items():
         space, declaration = entry["space"], entry["declaration"]

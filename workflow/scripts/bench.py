@@ -12,7 +12,7 @@ import importlib.util
 from pathlib import Path
 
 from psrcore.utils import load_json, log_to_file, save_json
-from psrcore.utils.runs import job_provenance
+from psrcore.utils.provenance import job_provenance
 
 log = log_to_file(snakemake.log[0])
 name, options = snakemake.params.benchmark, dict(snakemake.params.options)

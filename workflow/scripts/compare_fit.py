@@ -8,7 +8,7 @@ from psrcore.experiments.compare_worlds import load_world
 from psrcore.models import import_plugins
 from psrcore.selection import point_values, read_chosen
 from psrcore.utils import limit_blas_threads, log_to_file
-from psrcore.utils.runs import job_provenance
+from psrcore.utils.provenance import job_provenance
 
 log = log_to_file(snakemake.log[0])
 params = snakemake.params

@@ -7,7 +7,7 @@ from psrcore.data import load_trajectories
 from psrcore.experiments.inhand import DECLARATION, fit_point_model
 from psrcore.selection import point_values, read_chosen
 from psrcore.utils import limit_blas_threads, log_to_file
-from psrcore.utils.runs import job_provenance
+from psrcore.utils.provenance import job_provenance
 
 log = log_to_file(snakemake.log[0])
 params = snakemake.params

@@ -6,7 +6,7 @@ from psrcore.data import load_trajectories
 from psrcore.experiments.inhand import read_point_chosen, run_point
 from psrcore.selection import point_values
 from psrcore.utils import limit_blas_threads, log_progress, log_to_file, write_table
-from psrcore.utils.runs import save_run_params
+from psrcore.utils.provenance import save_run_params
 
 log = log_to_file(snakemake.log[0])
 point = point_values(snakemake.params.point)

@@ -1,7 +1,7 @@
 """Rule review_runs: the run index, one row per job of every sweep and benchmark."""
 
-from psrcore.utils import atomic_path, load_json, log_to_file, run_index, save_json, write_table
-from psrcore.utils.runs import missing_metrics
+from psrcore.experiments.runs import missing_metrics, run_index
+from psrcore.utils import atomic_path, load_json, log_to_file, save_json, write_table
 
 log = log_to_file(snakemake.log[0])
 build = load_json(snakemake.input.build)

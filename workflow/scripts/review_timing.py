@@ -4,8 +4,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from psrcore.experiments.timing import benchmark_jobs, rule_timing, run_timing
 from psrcore.utils import log_to_file, write_table
-from psrcore.utils.timing import benchmark_jobs, rule_timing, run_timing
 
 log = log_to_file(snakemake.log[0])
 jobs = benchmark_jobs(snakemake.params.benchmarks, rules=snakemake.params.rules)

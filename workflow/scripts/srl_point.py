@@ -4,7 +4,7 @@ import pandas as pd
 
 from psrcore.experiments.srl import combine_methods
 from psrcore.utils import load_npz, log_to_file, save_npz, write_table
-from psrcore.utils.runs import save_run_params
+from psrcore.utils.provenance import save_run_params
 
 log = log_to_file(snakemake.log[0])
 parts = []

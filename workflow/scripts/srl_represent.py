@@ -16,7 +16,7 @@ from psrcore.experiments.srl import (
 )
 from psrcore.models import import_plugins
 from psrcore.utils import limit_blas_threads, log_progress, log_to_file, save_npz, write_table
-from psrcore.utils.runs import save_run_params
+from psrcore.utils.provenance import save_run_params
 
 log = log_to_file(snakemake.log[0])
 wildcards, params = snakemake.wildcards, snakemake.params

@@ -6,7 +6,7 @@ from psrcore.artifacts import save_model
 from psrcore.experiments.wam import DECLARATION, fit_point, load_chunk
 from psrcore.selection import point_values, read_chosen
 from psrcore.utils import limit_blas_threads, log_to_file
-from psrcore.utils.runs import job_provenance
+from psrcore.utils.provenance import job_provenance
 
 log = log_to_file(snakemake.log[0])
 point = point_values(snakemake.params.point)

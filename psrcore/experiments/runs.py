@@ -3,162 +3,25 @@
 Every sweep point is one Snakemake job that writes tidy tables (``experiment, method,
 <params...>, seed, [keys...], metric, value``; ARCHITECTURE.md) into its run directory
 ``results/<experiment>/<point>/``, a ``params.json`` with the parameters it ran with and the
-provenance of its code (:func:`save_run_params`, :func:`job_provenance`) and a Snakemake
-``benchmark:`` TSV. :func:`run_index` joins them into one wide row per job: sweep parameters,
-one column per metric, wall time, peak memory, threads, the job's git commit and dirty flag, a
-hash of the psrcore and envs_drake sources it imported, whether those sources have changed
-since (``code_changed``), and package versions (:func:`build_info`).
+provenance of its code (:mod:`psrcore.utils.provenance`) and a Snakemake ``benchmark:`` TSV.
+:func:`run_index` joins them into one wide row per job: sweep parameters, one column per
+metric, wall time, peak memory, threads, the job's git commit and dirty flag, a hash of the
+psrcore and envs_drake sources it imported, whether those sources have changed since
+(``code_changed``), and package versions.
 """
 
-import hashlib
-import json
-import platform
-import subprocess
-import sys
-from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
-from psrcore.utils.io import load_json, save_json
-from psrcore.utils.timing import read_benchmark_file
+from psrcore.experiments.timing import read_benchmark_file
+from psrcore.utils.io import load_json
+from psrcore.utils.provenance import SOURCE_ROOT, changed_sources
 
-PACKAGES = (
-    "psr-workbench",
-    "numpy",
-    "scipy",
-    "scikit-learn",
-    "pandas",
-    "matplotlib",
-    "snakemake",
-    "drake",
-)
 TIMING_COLUMNS = ("wall_s", "max_rss_mb", "cpu_s")
 # the summary at the top level of every benchmark's JSON (benchmarks/bench_*.py): the headline
 # time in seconds, its target and whether the benchmark meets it (its metrics in the run index)
 BENCHMARK_SUMMARY = ("seconds", "target_seconds", "meets_target")
-
-
-def plain(value):
-    """JSON fallback: numpy scalars and arrays to Python, anything else to its ``str``."""
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    return str(value)
-
-
-def save_run_params(path, params, threads=None):
-    """Write the resolved parameters of one job as JSON (atomically).
-
-    Parameters
-    ----------
-    path : str or Path
-        Destination, by convention ``results/<experiment>/<point>/params.json``.
-    params : mapping
-        Everything the job was given through Snakemake ``params:`` (``snakemake.params``
-        works: any object with ``items()``).
-    threads : int, optional
-        Threads the job ran with.
-    """
-    resolved = json.loads(json.dumps(dict(params.items()), default=plain, sort_keys=True))
-    save_json(path, {"params": resolved, "threads": threads, "provenance": job_provenance()})
-
-
-# the folder that holds the psrcore and envs_drake packages (the project, for an editable install)
-SOURCE_ROOT = Path(__file__).resolve().parents[2]
-SOURCE_PACKAGES = ("psrcore", "envs_drake")
-
-
-def _file_hash(path):
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
-
-
-def source_hash(sources):
-    """One hash of ``{relative path: file hash}`` (order-independent), 16 hex digits."""
-    text = json.dumps(sorted(sources.items()))
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
-def imported_sources(root=SOURCE_ROOT, packages=SOURCE_PACKAGES):
-    """``{path relative to root: sha256 prefix}`` of every imported module of ``packages``."""
-    sources = {}
-    for name, module in list(sys.modules.items()):
-        origin = getattr(module, "__file__", None)
-        if name.split(".")[0] in packages and origin and Path(origin).suffix == ".py":
-            path = Path(origin).resolve()
-            if path.is_relative_to(root):
-                sources[path.relative_to(root).as_posix()] = _file_hash(path)
-    return dict(sorted(sources.items()))
-
-
-def job_provenance(root=SOURCE_ROOT, packages=SOURCE_PACKAGES):
-    """What a job's results were computed with, recorded when it writes them.
-
-    Returns
-    -------
-    dict
-        ``git_commit`` and ``git_dirty`` of the tree that holds the imported psrcore
-        (``"unknown"`` outside git), ``sources`` (:func:`imported_sources`: every psrcore and
-        envs_drake module the job imported, by path, with its file hash) and ``source_hash``
-        (:func:`source_hash` of them).
-    """
-    commit = _git(root, "rev-parse", "HEAD")
-    status = _git(root, "status", "--porcelain", "--untracked-files=no") if commit else None
-    sources = imported_sources(root, packages)
-    return {
-        "git_commit": commit or "unknown",
-        "git_dirty": bool(status) if status is not None else "unknown",
-        "sources": sources,
-        "source_hash": source_hash(sources),
-    }
-
-
-def changed_sources(provenance, root=SOURCE_ROOT):
-    """The recorded source files whose content differs now (or that are gone), sorted."""
-    changed = []
-    for relative, recorded in provenance["sources"].items():
-        path = Path(root) / relative
-        if not path.is_file() or _file_hash(path) != recorded:
-            changed.append(relative)
-    return changed
-
-
-def _git(root, *args):
-    try:
-        result = subprocess.run(
-            ["git", "-C", str(root), *args], capture_output=True, text=True, timeout=10
-        )
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return result.stdout.strip() if result.returncode == 0 else None
-
-
-def build_info(root="."):
-    """Git commit and package versions of this build; ``"unknown"`` where there is no git.
-
-    Returns
-    -------
-    dict
-        ``git_commit`` (40 hex digits or ``"unknown"``), ``git_dirty`` (bool, or
-        ``"unknown"``), ``python`` and ``versions`` (distribution name -> version or
-        ``"not installed"``).
-    """
-    commit = _git(root, "rev-parse", "HEAD")
-    status = _git(root, "status", "--porcelain", "--untracked-files=no") if commit else None
-    versions = {}
-    for name in PACKAGES:
-        try:
-            versions[name] = version(name)
-        except PackageNotFoundError:
-            versions[name] = "not installed"
-    return {
-        "git_commit": commit or "unknown",
-        "git_dirty": bool(status) if status is not None else "unknown",
-        "python": platform.python_version(),
-        "versions": versions,
-    }
 
 
 def point_metrics(tables, metrics):
@@ -195,7 +58,7 @@ def point_metrics(tables, metrics):
 def read_benchmark(path):
     """Wall seconds, peak resident memory (MB) and CPU seconds of a Snakemake benchmark TSV.
 
-    The last row (repeat) of :func:`psrcore.utils.timing.read_benchmark_file`, which raises
+    The last row (repeat) of :func:`psrcore.experiments.timing.read_benchmark_file`, which raises
     :class:`~psrcore.exceptions.BenchmarkFileError` for a file that is not a benchmark.
     """
     record = read_benchmark_file(path).iloc[-1]
