@@ -1,5 +1,9 @@
 """In-hand manipulation world of paper 000: a marker pen turned in a parallel-jaw grasp.
 
+This module runs the world (:class:`InHandWorld`: the push actions, observations and labels)
+and records exploration data (:func:`simulate_episodes`); the diagram is built in
+:mod:`envs_drake.inhand_builder` and the haptic sensing is :mod:`envs_drake.inhand_sensing`.
+
 Paper 000, Sec. IV-A: a one-DoF parallel-jaw gripper holds a marker pen; six actions put the
 gripper at one of three angles (Fig. 2(a)) and move it vertically towards a table edge until
 contact, a little further, then back, which turns the marker in the grasp (actions 1-3
@@ -16,32 +20,19 @@ relaxation time equals the time step; the squeeze is a constant force on each fi
 push is capped by the lift actuator's effort limit on top of gravity compensation.
 """
 
-from dataclasses import dataclass
-
 import numpy as np
-from pydrake.geometry import (
-    CollisionFilterDeclaration,
-    Cylinder,
-    GeometrySet,
-    ProximityProperties,
-    Role,
-    RoleAssign,
-)
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
 
-from envs_drake.inhand_params import ACTUATED_JOINTS, InHandContact, InHandParams
-from envs_drake.plumbing import (
-    MODELS_DIR,
-    SimulationDiverged,
-    check_finite_state,
-    model_path,
-    params_metadata,
+from envs_drake.inhand_builder import (
+    FINGER_JOINTS,
+    InHandHandles,
+    build_inhand_world,
+    read_dimensions,
 )
+from envs_drake.inhand_params import ACTUATED_JOINTS, InHandContact, InHandParams
+from envs_drake.inhand_sensing import MOMENT_NAMES, N_PADS, bin_surface, image_moments
+from envs_drake.plumbing import SimulationDiverged, check_finite_state, params_metadata
 from psrcore.data import Trajectory
 
 __all__ = [
@@ -60,215 +51,7 @@ __all__ = [
 ]
 
 N_ACTIONS = 6
-N_PADS = 2
-MOMENT_NAMES = ("mu20", "mu02", "mu11")
-
-_FINGER_JOINTS = ("left_finger_slide", "right_finger_slide")
-_PAD_GEOMETRIES = ("gripper::left_pad", "gripper::right_pad")
-_MARKER_GEOMETRY = "marker::marker_collision"
-_TABLE_GEOMETRY = "table::table_collision"
-_STOP_NAMES = ("palm_stop_upper", "palm_stop_lower")  # scoped by the plant: "gripper::..."
-_STOP_RADIUS = 0.004  # m, posts along y_G
-_STOP_LENGTH = 0.024  # m, wider than the marker (it stays between the posts' ends)
-_STOP_DISTANCE = 0.06  # m from the grasp centre: beyond the short end, within the long end
 _AXIS_SAMPLES = 65  # points along the marker axis when clearing the table edge
-
-
-@dataclass
-class InHandHandles:
-    """What :func:`build_inhand_world` returns: the diagram and the parts the world drives.
-
-    Attributes
-    ----------
-    diagram : pydrake.systems.framework.Diagram
-    plant : pydrake.multibody.plant.MultibodyPlant
-    scene_graph : pydrake.geometry.SceneGraph
-    gripper, marker, table : ModelInstanceIndex
-    desired_state_source : ConstantVectorSource
-        Set point (q, v) of the actuated joints ``x_slider, lift, tilt``.
-    applied_force_source : ConstantVectorSource
-        Generalized forces: gravity compensation of the gripper and the finger squeeze.
-    pad_geometry_ids : tuple of GeometryId
-        Left and right pad.
-    table_geometry_id, marker_geometry_id : GeometryId
-    """
-
-    diagram: object
-    plant: object
-    scene_graph: object
-    gripper: object
-    marker: object
-    table: object
-    desired_state_source: object
-    applied_force_source: object
-    pad_geometry_ids: tuple
-    table_geometry_id: object
-    marker_geometry_id: object
-
-
-def build_inhand_world(params):
-    """Build the gripper, marker and table diagram of paper 000, Sec. IV-A.
-
-    Order: plant config -> models -> Finalize -> controllers -> Build.
-
-    Parameters
-    ----------
-    params : InHandParams
-
-    Returns
-    -------
-    InHandHandles
-    """
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(params.plant, builder)
-    parser = Parser(plant)
-    gripper, marker, table = (
-        parser.AddModels(model_path(f"inhand_{name}.sdf"))[0]
-        for name in ("gripper", "marker", "table")
-    )
-    stop_ids = _add_palm_stops(plant, scene_graph, gripper, params)
-    _set_contact_properties(scene_graph, plant.get_source_id(), params)
-    plant.Finalize()
-    inspector = scene_graph.model_inspector()
-    if stop_ids:  # the stops are for the marker only
-        scene_graph.collision_filter_manager().Apply(
-            CollisionFilterDeclaration().ExcludeBetween(
-                GeometrySet(stop_ids), GeometrySet(_geometry_id(inspector, _TABLE_GEOMETRY))
-            )
-        )
-
-    for joint_name, gains in params.gains.items():
-        plant.GetJointActuatorByName(joint_name, gripper).set_controller_gains(gains.drake())
-    plant.GetJointActuatorByName("lift", gripper).set_effort_limit(params.push_effort_limit)
-    desired_state_source = builder.AddNamedSystem(
-        "gripper_desired_state", ConstantVectorSource(np.zeros(2 * len(ACTUATED_JOINTS)))
-    )
-    builder.Connect(
-        desired_state_source.get_output_port(), plant.get_desired_state_input_port(gripper)
-    )
-    applied_force_source = builder.AddNamedSystem(
-        "gripper_gravity_compensation_and_squeeze",
-        ConstantVectorSource(np.zeros(plant.num_velocities())),
-    )
-    builder.Connect(
-        applied_force_source.get_output_port(), plant.get_applied_generalized_force_input_port()
-    )
-    feedforward_source = builder.AddNamedSystem(
-        "gripper_feedforward", ConstantVectorSource(np.zeros(len(ACTUATED_JOINTS)))
-    )
-    builder.Connect(feedforward_source.get_output_port(), plant.get_actuation_input_port(gripper))
-    diagram = builder.Build()
-    diagram.set_name("inhand_world")
-
-    return InHandHandles(
-        diagram=diagram,
-        plant=plant,
-        scene_graph=scene_graph,
-        gripper=gripper,
-        marker=marker,
-        table=table,
-        desired_state_source=desired_state_source,
-        applied_force_source=applied_force_source,
-        pad_geometry_ids=tuple(_geometry_id(inspector, name) for name in _PAD_GEOMETRIES),
-        table_geometry_id=_geometry_id(inspector, _TABLE_GEOMETRY),
-        marker_geometry_id=_geometry_id(inspector, _MARKER_GEOMETRY),
-    )
-
-
-def _add_palm_stops(plant, scene_graph, gripper, params):
-    """Two posts on the palm that stop the marker's long end at +-``palm_stop_deg``.
-
-    Past about +-100 deg no push reaches the table with the long end, and a push outwards
-    from there would leave the marker where no push turns it back; the posts keep it inside
-    the range both push directions cover. Each is a cylinder along y_G at ``_STOP_DISTANCE``
-    from the grasp centre, placed where it touches the marker's side at the stop angle:
-    ``phi = stop + asin((r_marker + r_stop) / d)`` from x_G towards z_G. Returns their
-    geometry ids (none if ``palm_stop_deg`` is None).
-    """
-    if params.palm_stop_deg is None:
-        return ()
-    inspector = scene_graph.model_inspector()
-    marker_radius = inspector.GetShape(_geometry_id(inspector, _MARKER_GEOMETRY)).radius()
-    offset = np.arcsin((marker_radius + _STOP_RADIUS) / _STOP_DISTANCE)
-    palm = plant.GetBodyByName("palm", gripper)
-    properties = ProximityProperties()
-    properties.AddProperty("material", "coulomb_friction", CoulombFriction(0.0, 0.0))
-    ids = []
-    for name, sign in zip(_STOP_NAMES, (1.0, -1.0), strict=True):
-        phi = sign * (np.radians(params.palm_stop_deg) + offset)
-        X_GS = RigidTransform(
-            RotationMatrix.MakeXRotation(np.pi / 2),
-            _STOP_DISTANCE * np.array([np.cos(phi), 0.0, np.sin(phi)]),
-        )
-        shape = Cylinder(_STOP_RADIUS, _STOP_LENGTH)
-        ids.append(plant.RegisterCollisionGeometry(palm, X_GS, shape, name, properties))
-    return tuple(ids)
-
-
-def _set_contact_properties(scene_graph, source_id, params):
-    """Replace the model files' contact values by ``params.contact`` (moduli, friction, relaxation).
-
-    The relaxation time of every proximity geometry is the time step by default (drake.md).
-    """
-    contact = params.contact
-    pad = (contact.pad_hydroelastic_modulus, contact.pad_friction)
-    materials = {  # geometry -> (hydroelastic modulus or None if rigid, friction)
-        **dict.fromkeys(_PAD_GEOMETRIES, pad),
-        _MARKER_GEOMETRY: (None, contact.marker_friction),
-        _TABLE_GEOMETRY: (contact.table_hydroelastic_modulus, contact.table_friction),
-        **{f"gripper::{name}": (None, contact.stop_friction) for name in _STOP_NAMES},
-    }
-    inspector = scene_graph.model_inspector()
-    for geometry_id in inspector.GetAllGeometryIds(Role.kProximity):
-        properties = ProximityProperties(inspector.GetProximityProperties(geometry_id))
-        properties.UpdateProperty("material", "relaxation_time", params.relaxation_time)
-        modulus, friction = materials[inspector.GetName(geometry_id)]
-        if modulus is not None:
-            properties.UpdateProperty("hydroelastic", "hydroelastic_modulus", modulus)
-        properties.UpdateProperty(
-            "material", "coulomb_friction", CoulombFriction(friction, friction)
-        )
-        scene_graph.AssignRole(source_id, geometry_id, properties, RoleAssign.kReplace)
-
-
-def _geometry_id(inspector, scoped_name):
-    for geometry_id in inspector.GetAllGeometryIds(Role.kProximity):
-        if inspector.GetName(geometry_id) == scoped_name:
-            return geometry_id
-    raise LookupError(f"no proximity geometry named {scoped_name!r} in {MODELS_DIR}")
-
-
-@dataclass(frozen=True)
-class _Dimensions:
-    """Sizes read from the model files, so the Python never repeats them."""
-
-    X_FP: tuple  # pose of each pad box in its finger's frame
-    pad_size: np.ndarray  # (x, y, z) of a pad box, m
-    marker_radius: float
-    marker_length: float
-    table_edge_x: float
-    table_top_z: float
-    table_bottom_z: float
-
-
-def _read_dimensions(handles):
-    plant, inspector = handles.plant, handles.scene_graph.model_inspector()
-    pad_box = inspector.GetShape(handles.pad_geometry_ids[0])
-    marker_cylinder = inspector.GetShape(handles.marker_geometry_id)
-    table_box = inspector.GetShape(handles.table_geometry_id)
-    table_body = plant.GetBodyFromFrameId(inspector.GetFrameId(handles.table_geometry_id))
-    X_WT = table_body.EvalPoseInWorld(plant.CreateDefaultContext()).multiply(
-        inspector.GetPoseInFrame(handles.table_geometry_id)
-    )
-    return _Dimensions(
-        X_FP=tuple(inspector.GetPoseInFrame(pad_id) for pad_id in handles.pad_geometry_ids),
-        pad_size=np.array([pad_box.width(), pad_box.depth(), pad_box.height()]),
-        marker_radius=marker_cylinder.radius(),
-        marker_length=marker_cylinder.length(),
-        table_edge_x=X_WT.translation()[0] - table_box.width() / 2,
-        table_top_z=X_WT.translation()[2] + table_box.height() / 2,
-        table_bottom_z=X_WT.translation()[2] - table_box.height() / 2,
-    )
 
 
 def _R_GM_from_angle(angle):
@@ -280,44 +63,6 @@ def _R_GM_from_angle(angle):
 def _wrap_degrees(angle_deg):
     """Wrap to (-180, 180]."""
     return 180.0 - (180.0 - angle_deg) % 360.0
-
-
-def image_moments(images, pad_size):
-    """Second-order central moments of each pad's pressure image (paper 000, Sec. IV-A).
-
-    Parameters
-    ----------
-    images : ndarray of shape (n_pads, n_rows, n_columns)
-        Taxel normal forces, N; rows run along z_G (the pad's short side), columns along x_G.
-    pad_size : ndarray of shape (3,)
-        Pad box size (x, y, z), m.
-
-    Returns
-    -------
-    ndarray of shape (n_pads * 3,)
-        Per pad ``mu20, mu02, mu11`` in mm^2, normalised by the pad's total force: the spread
-        of pressure along x_G ("horizontal"), along z_G ("vertical") and their covariance.
-    """
-    n_rows, n_columns = images.shape[1:]
-    u = (np.arange(n_columns) + 0.5) / n_columns * pad_size[0] * 1e3  # taxel centres, mm
-    v = (np.arange(n_rows) + 0.5) / n_rows * pad_size[2] * 1e3
-    moments = []
-    for image in images:
-        total = image.sum()
-        if total <= 0:
-            moments.extend([0.0, 0.0, 0.0])
-            continue
-        weights = image / total
-        u_mean, v_mean = weights.sum(axis=0) @ u, weights.sum(axis=1) @ v
-        du, dv = u - u_mean, v - v_mean
-        moments.extend(
-            [
-                weights.sum(axis=0) @ du**2,  # mu20
-                weights.sum(axis=1) @ dv**2,  # mu02
-                dv @ weights @ du,  # mu11
-            ]
-        )
-    return np.array(moments)
 
 
 class InHandWorld:
@@ -352,13 +97,13 @@ class InHandWorld:
         self.params = params
         self.rng = np.random.default_rng(params.seed) if rng is None else rng
         self.handles = build_inhand_world(params)
-        self._dimensions = _read_dimensions(self.handles)
+        self._dimensions = read_dimensions(self.handles)
         plant, gripper = self.handles.plant, self.handles.gripper
         self._simulator = Simulator(self.handles.diagram)
         self._root_context = self._simulator.get_mutable_context()
         self._plant_context = plant.GetMyMutableContextFromRoot(self._root_context)
         self._joints = {
-            name: plant.GetJointByName(name, gripper) for name in ACTUATED_JOINTS + _FINGER_JOINTS
+            name: plant.GetJointByName(name, gripper) for name in ACTUATED_JOINTS + FINGER_JOINTS
         }
         self._palm = plant.GetBodyByName("palm", gripper)
         self._fingers = tuple(
@@ -390,7 +135,7 @@ class InHandWorld:
         R_GM = _R_GM_from_angle(np.radians(marker_angle_deg))
         # the grasp point lies grasp_offset below the marker's centre along z_M
         X_GM = RigidTransform(R_GM, R_GM @ np.array([0.0, 0.0, self.params.grasp_offset]))
-        for joint_name, X_FP in zip(_FINGER_JOINTS, self._dimensions.X_FP, strict=True):
+        for joint_name, X_FP in zip(FINGER_JOINTS, self._dimensions.X_FP, strict=True):
             inner_face = abs(X_FP.translation()[1]) - self._dimensions.pad_size[1] / 2
             q_touch = inner_face - self._dimensions.marker_radius + self.params.initial_gap
             self._joints[joint_name].set_translation(self._plant_context, q_touch)
@@ -480,7 +225,9 @@ class InHandWorld:
         """
         images = np.zeros((N_PADS, *self.params.taxel_grid_shape))
         for pad_index, surface in self._pad_contact_surfaces():
-            self._bin_surface(surface, pad_index, images[pad_index])
+            bin_surface(
+                surface, self._X_WP(pad_index), self._dimensions.pad_size, images[pad_index]
+            )
         return images
 
     def pad_normal_forces(self):
@@ -514,45 +261,6 @@ class InHandWorld:
     def _X_WP(self, pad_index):
         X_WF = self._fingers[pad_index].EvalPoseInWorld(self._plant_context)
         return X_WF @ self._dimensions.X_FP[pad_index]
-
-    def _bin_surface(self, surface, pad_index, image):
-        """Add one contact surface's normal force to a pad image.
-
-        Each polygon is split into the triangles of a fan around its centroid; a triangle adds
-        ``p(triangle centroid) * area * |n . y_P|`` to the taxel under its centroid, so the
-        image is not aliased by polygons that straddle two taxels.
-        """
-        if surface.is_triangle():
-            mesh, field = surface.tri_mesh_W(), surface.tri_e_MN()
-        else:
-            mesh, field = surface.poly_mesh_W(), surface.poly_e_MN()
-        X_WP = self._X_WP(pad_index)
-        y_W = X_WP.rotation().matrix()[:, 1]
-        centroids_W, forces = [], []
-        for face in range(mesh.num_elements()):
-            centroid_W = mesh.element_centroid(face)
-            element = mesh.element(face)
-            corners_W = np.array(
-                [mesh.vertex(element.vertex(i)) for i in range(element.num_vertices())]
-            )
-            next_corners_W = np.roll(corners_W, -1, axis=0)
-            triangle_centroids_W = (centroid_W + corners_W + next_corners_W) / 3
-            areas = 0.5 * np.linalg.norm(
-                np.cross(corners_W - centroid_W, next_corners_W - centroid_W), axis=1
-            )
-            # the pressure is linear over a polygon: p(x) = p(c) + grad p . (x - c)
-            pressures = field.EvaluateCartesian(face, centroid_W) + (
-                triangle_centroids_W - centroid_W
-            ) @ field.EvaluateGradient(face)
-            centroids_W.append(triangle_centroids_W)
-            forces.append(pressures * areas * abs(mesh.face_normal(face) @ y_W))
-        if not forces:
-            return
-        p_PC = X_WP.inverse().multiply(np.concatenate(centroids_W).T)
-        fraction = p_PC[[2, 0]] / self._dimensions.pad_size[[2, 0], None] + 0.5
-        grid_shape = np.array(image.shape)[:, None]
-        rows, columns = np.clip((fraction * grid_shape).astype(int), 0, grid_shape - 1)
-        np.add.at(image, (rows, columns), np.concatenate(forces))
 
     def _table_contact_force(self):
         """Magnitude of the marker-table contact force, N (hydroelastic or point fallback)."""
@@ -628,7 +336,7 @@ class InHandWorld:
             self.handles.marker, np.arange(plant.num_velocities())
         ).astype(int)
         generalized_force[marker_dofs] = 0.0
-        for joint_name in _FINGER_JOINTS:
+        for joint_name in FINGER_JOINTS:
             generalized_force[self._joints[joint_name].velocity_start()] = self.params.squeeze_force
         source = self.handles.applied_force_source
         source_context = source.GetMyMutableContextFromRoot(self._root_context)
