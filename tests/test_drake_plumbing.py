@@ -129,37 +129,6 @@ def test_params_round_trip_through_json(params):
     assert type(params)(**{**metadata, "seed": 99}) != params
 
 
-@pytest.mark.parametrize(
-    ("experiment", "params", "nested"),
-    [
-        ("inhand", "InHandParams", {"contact": "InHandContact", "gains": "DEFAULT_GAINS"}),
-        ("wam", "WamParams", {}),
-    ],
-)
-def test_the_schema_lists_the_fields_of_the_world_dataclasses(experiment, params, nested):
-    """config <experiment>.world is checked against these names before any job."""
-    import importlib
-    from pathlib import Path
-
-    import yaml
-
-    from envs_drake.plumbing import PLANT_CONFIG_TYPES
-
-    schema_path = Path(__file__).resolve().parents[1] / "workflow/schemas/config.schema.yaml"
-    schema = yaml.safe_load(schema_path.read_text())
-    world = schema["properties"][experiment]["properties"]["world"]
-    module = importlib.import_module(f"envs_drake.{experiment}_params")
-    # every constructor keyword (fields and the time_step InitVar) but the per-job seed
-    keywords = [name for name in getattr(module, params).__dataclass_fields__ if name != "seed"]
-    assert world["propertyNames"]["enum"] == keywords
-    assert schema["$defs"]["plant_config"]["propertyNames"]["enum"] == list(PLANT_CONFIG_TYPES)
-    for key, source in nested.items():
-        value = getattr(module, source)
-        fields = dataclasses.fields(value) if dataclasses.is_dataclass(value) else ()
-        names = [f.name for f in fields] or list(value)
-        assert world["properties"][key]["propertyNames"]["enum"] == names
-
-
 def test_renderer_rasterizes_in_the_calling_thread_unless_told_otherwise(monkeypatch):
     monkeypatch.delenv("LP_NUM_THREADS", raising=False)
     build_wam_world(WamParams(seed=0, **SMALL_IMAGE))

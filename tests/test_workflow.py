@@ -240,9 +240,9 @@ def _with(path, value):
         (_with(["srl", "k"], 0), "['srl']['k']"),
         (_with(["srl", "seeds"], [0, 7]), "srl.seeds=7 must be one of compare.seeds"),
         (_with(["wam", "train_sizes"], [500]), "wam.train_sizes=500"),
-        (_with(["inhand", "world"], {"squeze_force": 3.0}), "'squeze_force' is not one of"),
-        (_with(["inhand", "world"], {"contact": {"pad_frction": 1}}), "'pad_frction' is not"),
-        (_with(["wam", "world"], {"plant": {"timestep": 0.01}}), "'timestep' is not one of"),
+        (_with(["inhand", "world"], {"squeze_force": 3.0}), "unknown key(s) 'squeze_force'"),
+        (_with(["inhand", "world"], {"contact": {"pad_frction": 1}}), "key(s) 'pad_frction'"),
+        (_with(["wam", "world"], {"plant": {"timestep": 0.01}}), "unknown key(s) 'timestep'"),
         (
             _with(["inhand", "world"], {"squeeze_force": -1}),
             "config key inhand.world: InHandParams.squeeze_force=-1 must be",

@@ -46,6 +46,14 @@ def check_world(key, scenario, overrides):
         make_params = getattr(importlib.import_module(module_name), name)
     except ImportError:
         return
+    # every constructor keyword (the fields and the time_step InitVar) but the per-job seed
+    fields = [field for field in make_params.__dataclass_fields__ if field != "seed"]
+    unknown = sorted(set(overrides) - set(fields))
+    if unknown:
+        raise ValueError(
+            f"config key {key} has unknown key(s) {', '.join(map(repr, unknown))}; "
+            f"{name}'s fields: {', '.join(fields)}"
+        )
     try:
         make_params(**overrides)
     except ValueError as error:

@@ -19,14 +19,6 @@ $defs:
   positive_int:
     type: integer
     minimum: 1
-  plant_config:
-    type: object
-    description: fields of Drake's MultibodyPlantConfig over the world's default
-    propertyNames:
-      enum: [time_step, use_sampled_output_ports, penetration_allowance,
-            stiction_tolerance, contact_model, discrete_contact_approximation,
-            sap_near_rigid_threshold, contact_surface_representation,
-            adjacent_bodies_collision_filters]
   rule_resources:
     type: object
     additionalProperties: false
@@ -226,27 +218,8 @@ properties:
       world:
         type: object
         description: >-
-          overrides of envs_drake.inhand_params.InHandParams fields (the names below, kept equal
-          to the dataclass by tests/test_drake_plumbing.py; values checked by the dataclass)
-        propertyNames:
-          enum: [plant, time_step, gains, contact, squeeze_force, push_effort_limit,
-                push_speed, approach_clearance, overshoot, max_stroke,
-                contact_force_threshold, dwell_time, settle_time,
-                initial_settle_time, kinematic_carry, control_period, tilt_angles_deg,
-                edge_clearance, grasp_offset, initial_gap, neutral_height, taxel_grid_shape,
-                label_noise_deg, initial_angle_range_deg, palm_stop_deg, max_penetration,
-                min_grip_fraction]
-        properties:
-          plant: {$ref: "#/$defs/plant_config"}
-          contact:
-            type: object
-            propertyNames:
-              enum: [pad_hydroelastic_modulus, table_hydroelastic_modulus, pad_friction,
-                    marker_friction, table_friction, stop_friction, relaxation_time]
-          gains:
-            type: object
-            propertyNames:
-              enum: [x_slider, lift, tilt]
+          overrides of envs_drake.inhand_params.InHandParams fields (nested: plant, contact,
+          gains); names and values are checked by the dataclass before any job (check_world)
       data:
         type: object
         additionalProperties: false
@@ -384,17 +357,8 @@ properties:
       world:
         type: object
         description: >-
-          overrides of envs_drake.wam_params.WamParams fields (the names below, kept equal to
-          the dataclass by tests/test_drake_plumbing.py; values checked by the dataclass)
-        propertyNames:
-          enum: [plant, time_step, frame_rate, image_width, image_height, fov_y_deg,
-                camera_position, camera_target, depth_range, kp, kd, velocity_limits,
-                babbling_lower, babbling_upper, babbling_speed_fraction,
-                table_clearance, stretch_stiffness, backlash_half_width,
-                torque_noise_fraction, warmup_frames, joint_limit_margin,
-                max_velocity_factor, max_saturated_frames]
-        properties:
-          plant: {$ref: "#/$defs/plant_config"}
+          overrides of envs_drake.wam_params.WamParams fields (nested: plant); names and values
+          are checked by the dataclass before any job (check_world)
       data:
         type: object
         additionalProperties: false
