@@ -13,6 +13,8 @@ export PATH := $(abspath $(BIN)):$(PATH)
 SNAKEMAKE := $(BIN)/snakemake --workflow-profile workflow/profiles/default --cores $(CORES)
 # make report REPORT=results/report.zip for a large sweep (figures as files beside the page)
 REPORT ?= results/report.html
+# make run TARGETS="arcube inhand": only those targets (default: rule all)
+TARGETS ?=
 # token authentication stays on: open the URL with ?token=... that jupyter prints
 LAB_FLAGS := --no-browser --ServerApp.root_dir=workflow/notebooks $(if $(filter 0,$(shell id -u)),--allow-root)
 
@@ -34,8 +36,8 @@ $(STAMP): pyproject.toml constraints.txt
 	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[workflow,sim,lab,dev]"
 	touch $(STAMP)
 
-run: install ## every experiment, table, figure and benchmark (workflow/profiles/default)
-	$(SNAKEMAKE)
+run: install ## every experiment, table, figure and benchmark (TARGETS=arcube: one experiment)
+	$(SNAKEMAKE) $(TARGETS)
 
 test: install ## the whole test suite (PYTEST_ARGS=... adds options)
 	$(BIN)/python -m pytest $(PYTEST_ARGS)

@@ -1,4 +1,4 @@
-"""Action-observation trajectories and the suffix algorithm (paper 000, §III-B).
+"""Action-observation trajectories, their data files and the suffix algorithm (paper 000, §III-B).
 
 Time indexing (``ARCHITECTURE.md``): at step t the agent takes ``actions[t]``
 and then receives ``observations[t]``; ``labels[t]`` is the ground truth after
@@ -262,3 +262,17 @@ def load_trajectories(path: str | Path) -> list[Trajectory]:
         ]
     except KeyError as missing:
         raise ValueError(f"{path} is not a trajectory file: missing array {missing}") from None
+
+
+def load_chunk(path: str | Path) -> tuple[Trajectory, tuple[int, int]]:
+    """A recorded babbling chunk of the arm world (rule wam_simulate): ``(trajectory, shape)``.
+
+    Depth is stored as uint16 millimetres (0 = no return, the Kinect's format) and read back
+    as float32 metres; labels are the true joint angles; ``shape`` is the depth image's
+    ``(height, width)``.
+    """
+    arrays, sidecar = load_npz(path)
+    observations = arrays["depth_mm"].astype(np.float32) / np.float32(1000.0)
+    trajectory = Trajectory(arrays["actions"], observations, arrays["joint_positions"])
+    params = sidecar["metadata"]["params"]
+    return trajectory, (params["image_height"], params["image_width"])

@@ -15,7 +15,7 @@ from psrcore.artifacts import load_model, save_model
 from psrcore.data import Trajectory
 from psrcore.domains.pomdp_file import load_domain
 from psrcore.encodings import Encodings
-from psrcore.experiments import compare
+from psrcore.experiments import compare, compare_sweep
 from psrcore.experiments.compare import NO_MODEL
 from psrcore.experiments.compare_worlds import World, pomdp_world, segments, training_prefix
 from psrcore.models import fit_model
@@ -362,3 +362,78 @@ def test_an_open_loop_start_whose_state_turns_invalid_is_nan_not_the_whole_cell(
     states = [np.arange(1, len(s) + 1, dtype=float)[:, None] for s in segments]  # even at t=9
     predicted = model.open_loop(segments, Run([], states, [], 0.0), horizon=3, stride=10)
     np.testing.assert_allclose(predicted, 0.5)
+
+
+def _compare_config(**changes):
+    """A small config: tiger and the arm world, a learned model and the references."""
+    section = {
+        "worlds": ["tiger", "wam"], "models": ["tpsr_string", "memoryless", "exact"],
+        "seeds": [0, 1], "tune": {"rank": [2, 3]},
+        "pomdp": {"train_sizes": [100, 200], "data": {
+            "seed": 40, "validation_seed": 50, "test_seed": 60, "validation_steps": 100,
+            "test_steps": 100}},
+        "wam": {"train_sizes": [50]}, "inhand": {"train_sizes": [40]},
+    }  # fmt: skip
+    section.update(changes)
+    return {"compare": section, "wam": {"data": {"train_chunks": 2, "chunk_frames": 60}}}
+
+
+def test_the_cells_and_their_files_come_from_the_module():
+    config = _compare_config()
+    swept = compare_sweep.sweep(config)
+    # every world x model but the exact filter on the arm world (no known POMDP)
+    assert swept.test.values.tolist() == [
+        ["tiger", "tpsr_string"], ["tiger", "memoryless"], ["tiger", "exact"],
+        ["wam", "tpsr_string"], ["wam", "memoryless"],
+    ]  # fmt: skip
+    assert swept.validation.values.tolist() == [["tiger", "tpsr_string"], ["wam", "tpsr_string"]]
+    section = config["compare"]
+    assert compare_sweep.skipped_cells(section) == [
+        {"world": "wam", "model": "exact", "train_size": 50, "reason": NO_MODEL}
+    ]
+    assert compare_sweep.fit_keys(section, "tiger") == [(100, 0), (100, 1), (200, 0), (200, 1)]
+    assert compare_sweep.model_files(section, "wam", "exact") == []
+    assert compare_sweep.model_files(section, "wam", "tpsr_string") == [
+        f"results/models/compare/world~wam/model~tpsr_string/train_size~50/seed~{s}/model.npz"
+        for s in (0, 1)
+    ]
+    arm = {"train": ["a.npz"]}
+    assert compare_sweep.data_files(section, "wam", {"wam": {"split_data": arm}}) is arm
+    folder = "results/compare/data/tiger"
+    assert compare_sweep.data_files(section, "tiger", {}) == {
+        "train": [f"{folder}/train~0.npz", f"{folder}/train~1.npz"],
+        "validation": [f"{folder}/validation~0.npz"],
+        "test": [f"{folder}/test~0.npz"],
+    }
+    assert compare_sweep.sample_seed(section, "train", "1") == 41
+    assert compare_sweep.validation_seeds(section) == [0]
+
+
+@pytest.mark.parametrize(
+    ("changes", "match"),
+    [
+        ({"tune": {"rank": [0]}}, "compare.tune.rank: candidate 0 must be an integer >= 1"),
+        ({"worlds": ["tiger", "mars"]}, "compare.worlds='mars' must be one of the shipped"),
+        ({"models": ["oracle"]}, "compare.models='oracle' must be one of the catalogue's"),
+        ({"tune": {}}, "compare.tune.rank is missing: model 'tpsr_string' is tuned on it"),
+        ({"validation_seeds": [5]}, r"compare.validation_seeds=5 must be one of compare.seeds"),
+        ({"wam": {"train_sizes": [121]}}, r"compare.wam.train_sizes=121 must be <= 120 \(the"),
+        ({"pomdp": {"train_sizes": [100], "data": {
+            "seed": 40, "validation_seed": 50, "test_seed": 40, "validation_steps": 100,
+            "test_steps": 100}}}, r"compare test seeds \[40, 41\) overlap the train seeds"),
+        ({"seeds": [0, 10]}, r"compare validation seeds \[50, 51\) overlap the train seeds"),
+    ],
+)  # fmt: skip
+def test_a_bad_compare_config_is_named_before_any_job(changes, match):
+    with pytest.raises(ValueError, match=match):
+        compare_sweep.sweep(_compare_config(**changes))
+
+
+def test_the_training_sizes_of_a_drake_world_are_bounded_by_its_recorded_steps():
+    config = {"inhand": {"data": {"train_chunks": 1, "episodes_per_chunk": 2,
+                                  "actions_per_episode": 20}}}  # fmt: skip
+    assert compare_sweep.drake_train_steps(config, "inhand") == 40
+    config = _compare_config(worlds=["inhand"], models=["memoryless"]) | config
+    config["compare"]["inhand"]["train_sizes"] = [41]
+    with pytest.raises(ValueError, match=r"compare.inhand.train_sizes=41 must be <= 40"):
+        compare_sweep.check_config(config)

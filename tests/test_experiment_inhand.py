@@ -7,21 +7,30 @@ from pomdp import RandomPOMDP
 
 from psrcore.exceptions import UnseenObservationError
 from psrcore.experiments.inhand import (
+    DECLARATION,
     PAPER_GOALS,
     POLICIES,
     Goal,
     axis_error_deg,
+    check_config,
     closed_loop_policy,
+    data_seed,
     execute_goals,
+    filtering_space,
     filtering_table,
     fit_model_and_space,
     goal_summary,
     is_end_confused,
+    loop_world_seed,
     plan_selection,
+    point_metrics,
+    point_policies,
     point_training,
     run_plan_validation,
     run_point,
+    split_data,
     summarise_goals,
+    sweep,
     training_prefix,
 )
 from psrcore.planning.embedded import BeliefSpace
@@ -379,3 +388,115 @@ def test_a_point_without_closed_loops_writes_goal_tables_without_rows(fitted):
     assert len(tables["filtering"]) and tables["goals"].empty and tables["executions"].empty
     assert {"policy", "loop", "goal", "metric", "value"} <= set(tables["goals"].columns)
     assert {"policy", "loop", "step", "label", "reached"} <= set(tables["executions"].columns)
+
+
+def small_config():
+    """A config ``inhand`` of 2 features x 1 rank x 2 sizes (closed loops at 28) x 2 seeds; the
+    chunks hold 2 x (20 - 2 * 3 + 1) = 30 windows."""
+    data = {"seed": 5, "validation_seed": 1005, "test_seed": 2005, "train_chunks": 1,
+            "episodes_per_chunk": 2, "actions_per_episode": 20, "validation_sequences": 1,
+            "validation_loops": 3, "test_sequences": 2, "test_actions": 8,
+            "test_loops": 2}  # fmt: skip
+    section = {
+        "world": {}, "data": data, "features": ["rbf", "string"], "ranks": [3],
+        "n_windows": [20, 28], "closed_loop_windows": [28], "seeds": [0, 1],
+        "model": {"window": 3, "n_centers": 12},
+        "tune": {"observation_bandwidth": [2.5, "median"]},
+        "paper_rules": ["observation_bandwidth", "learn_transitions", "all"],
+        "policies": ["averaged", "paper"],
+        "plan_tune": {"n_neighbors": [3, 4], "learn_transitions": [False, True]},
+        "space": {"uncertainty_threshold": 20.0, "transition_label_gap": 20.0,
+                  "policy_neighbors": 4},
+        "figures": {"rank": 3, "n_windows": 28, "seed": 0},
+    }  # fmt: skip
+    return {"inhand": section}
+
+
+def test_the_sweep_has_every_stage_s_points():
+    swept = sweep(small_config())
+    test = swept.test
+    assert list(test.columns) == ["features", "rank", "n_windows", "seed", "variant"]
+    # 4 variants at the closed-loop size; the planning-only paper_learn_transitions not at 20
+    assert len(test) == 2 * 2 * 4 + 2 * 2 * 3
+    assert set(test.loc[test["n_windows"] == 20, "variant"]) == {
+        "selected", "paper_observation_bandwidth", "paper_all"
+    }  # fmt: skip
+    assert len(swept.validation) == 8 * 2 and "observation_bandwidth" in swept.validation
+    plan = swept.named["plan"]
+    assert len(plan) == 4 * 2 * 2 and set(plan["n_windows"]) == {28}
+    assert list(plan.columns[-2:]) == ["n_neighbors", "learn_transitions"]
+    assert len(swept.named["closed_loop"]) == 16
+    figure = swept.named["figure"]
+    assert figure[["features", "variant"]].values.tolist() == [
+        ["rbf", "selected"], ["string", "selected"]
+    ]  # fmt: skip
+    assert list(swept.point_sets()) == ["test", "validation", "plan", "closed_loop", "figure"]
+
+
+def test_the_rules_values_come_from_the_config():
+    section = small_config()["inhand"]
+    assert split_data(section) == {
+        "train": ["results/inhand/data/train~0.npz"],
+        "validation": ["results/inhand/data/validation~0.npz"],
+        "test": ["results/inhand/data/test~0.npz", "results/inhand/data/test~1.npz"],
+    }
+    assert data_seed(section, "test", "1") == 2006
+    # loop j of seed s: test_seed + 10000 + s * test_loops + j
+    assert loop_world_seed(section, "1") == 12005 + 2
+    # the filtering stage takes each plan setting's first candidate
+    assert filtering_space(section) == {**section["space"], "n_neighbors": 3,
+                                        "learn_transitions": False}  # fmt: skip
+    assert point_policies(section, "selected", "28") == ["averaged", "paper"]
+    assert point_policies(section, "paper_all", 28) == ["paper"]
+    assert point_policies(section, "selected", "20") == []
+    metrics = point_metrics(section)
+    assert metrics({"n_windows": 28}) == DECLARATION.metric_names()
+    assert "goal_success_rate" not in metrics({"n_windows": 20})
+
+
+def _with(path, value):
+    config = small_config()
+    *parents, last = path
+    node = config["inhand"]
+    for key in parents:
+        node = node[key]
+    if value is None:
+        del node[last]
+    else:
+        node[last] = value
+    return config
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "message"),
+    [
+        (["tune", "width"], [1.0], "config key inhand.tune.width is not tunable"),
+        (["paper_rules"], ["decay"], "inhand.paper_rules: 'decay' must be one of"),
+        (["plan_tune"], {}, r"config key inhand.space.n_neighbors is missing: give it \(an"),
+        (["data", "validation_sequences"], 0, "the inhand validation split is empty"),
+        (["data", "validation_seed"], 5,
+         r"inhand validation seeds \[5, 6\) overlap the train seeds \[5, 6\)"),
+        # the closed loops of 2 seeds x 2 loops take test_seed + 10000 ... + 3
+        (["data", "validation_seed"], 12008,
+         r"inhand closed loop seeds \[12005, 12009\) overlap the validation seeds"),
+        (["n_windows"], [20, 31], r"n_windows=31 must be in \[inhand.model.n_centers=12, 30\]"),
+        (["n_windows"], [11, 28], r"inhand.n_windows=11 must be in \[inhand.model.n_centers=12"),
+        (["figures", "rank"], 4, r"inhand.figures.rank=4 must be one of inhand.ranks=\[3\]"),
+        (["figures", "seed"], 2, "inhand.figures.seed=2 must be one of inhand.seeds"),
+        (["closed_loop_windows"], [21],
+         "inhand.closed_loop_windows=21 must be one of inhand.n_windows"),
+        (["figures", "n_windows"], 20,
+         r"inhand.figures.n_windows=20 must be one of inhand.closed_loop_windows=\[28\]"),
+    ],
+)  # fmt: skip
+def test_a_bad_config_stops_with_its_key(path, value, message):
+    with pytest.raises(ValueError, match=message):
+        check_config(_with(path, value))
+    with pytest.raises(ValueError, match=message):
+        sweep(_with(path, value))
+
+
+def test_closed_loops_default_to_every_size():
+    swept = sweep(_with(["closed_loop_windows"], None))
+    assert set(swept.named["plan"]["n_windows"]) == {20, 28}
+    assert len(swept.test) == 2 * 2 * 2 * 4

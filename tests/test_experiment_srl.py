@@ -15,11 +15,14 @@ from psrcore.experiments.srl import (
     ON_INVALID,
     REPRESENTATIONS,
     catalogue_methods,
+    check_config,
     check_methods,
     combine_methods,
+    compare_model_files,
     fit_prefix,
     history_inputs,
     learned_representations,
+    psr_point,
     psr_states,
     psr_training,
     run_catalogue_point,
@@ -27,6 +30,7 @@ from psrcore.experiments.srl import (
     score_rows,
     selection_point,
     summarise_scores,
+    sweep,
     whitened,
 )
 from psrcore.metrics import knn_mse
@@ -303,3 +307,46 @@ def test_a_compare_model_is_scored_on_the_samples_the_psr_is_scored_on():
     assert set(scores["method"]) == {"compare_hsepsr"} and set(scores["data"]) == {"wam"}
     unfitted, none = run_catalogue_point("wam", "compare_hsepsr", None, *args, reason="no fit")
     assert none == {} and unfitted["value"].isna().all() and len(unfitted) == len(METRICS)
+
+
+def _srl_config():
+    """A small config: srl's data sets, the experiments they take their PSRs from, compare."""
+    return {
+        "inhand": {"features": ["rbf", "string"], "ranks": [3], "n_windows": [40, 80],
+                   "seeds": [0, 1]},
+        "wam": {"methods": ["hsepsr"], "ranks": [20], "train_sizes": [100], "seeds": [0, 1]},
+        "compare": {"worlds": ["tiger", "wam"], "models": ["hsepsr", "nn", "exact"],
+                    "seeds": [0, 1], "wam": {"train_sizes": [50, 100]}},
+        "srl": {"seeds": [0, 1], "inhand": {"features": "string", "n_components": 3},
+                "wam": {"rank": 20}},
+    }  # fmt: skip
+
+
+def test_the_srl_sweep_and_its_checks_come_from_the_module():
+    config = _srl_config()
+    swept = sweep(config)
+    assert swept.test.values.tolist() == [["inhand", 0], ["inhand", 1], ["wam", 0], ["wam", 1]]
+    methods = swept.named["methods"]
+    # paper 002's methods everywhere; compare's stateful hsepsr on its world, the arm's
+    assert methods.groupby(["data", "seed"]).size().tolist() == [6, 6, 7, 7]
+    assert set(methods["method"]) - set(METHODS) == {"compare_hsepsr"}
+    assert swept.named["figure"].values.tolist() == [["inhand", 0], ["wam", 0]]
+    assert psr_point(config, "wam", 1) == {
+        "method": "hsepsr", "train_size": 100, "rank": 20, "seed": 1, "variant": "selected"
+    }  # fmt: skip
+    assert compare_model_files(config, "wam", "compare_hsepsr", "1") == [
+        "results/models/compare/world~wam/model~hsepsr/train_size~100/seed~1/model.npz"
+    ]
+    assert compare_model_files(config, "wam", "pca", "1") == []
+    # srl's seeds are data seeds: compare's models of each are scored on its worlds
+    config["srl"]["seeds"] = [0, 7]
+    with pytest.raises(ValueError, match=r"srl.seeds=7 must be one of compare.seeds=\[0, 1\]"):
+        check_config(config)
+    # with no compare model on srl's data, each seed must still be one of its experiments'
+    config["compare"]["worlds"] = ["tiger"]
+    with pytest.raises(ValueError, match=r"srl.seeds holds 7, which must be one of inhand.seeds"):
+        check_config(config)
+    config["srl"]["seeds"] = [1]
+    config["srl"]["wam"]["rank"] = 30
+    with pytest.raises(ValueError, match=r"srl.wam.rank=30 must be one of wam.ranks=\[20\]"):
+        check_config(config)

@@ -1,5 +1,7 @@
 """The arm + depth camera experiment (paper 001) on a synthetic lagged arm, no Drake."""
 
+import copy
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -9,16 +11,20 @@ from psrcore.data import Trajectory
 from psrcore.experiments.wam import (
     METHODS,
     MM2_PER_M2,
+    check_config,
     error_table,
     evaluate,
     figure_images,
+    figure_point,
     filter_starts,
     fit_method,
     per_start_metrics,
     seed_training,
+    splits,
     start_points,
     summarise_metrics,
     summarise_steps,
+    sweep,
     training_prefix,
     window_length,
 )
@@ -230,3 +236,80 @@ def test_figure_images(model, chunks):
 def test_fit_method_rejects_unknown_methods(chunks):
     with pytest.raises(ValueError, match="method='svm' must be one of"):
         fit_method("svm", chunks[:1], 0, {}, 0)
+
+
+# a config section of the shape of config/config.yaml's, small: 2 x 60 training frames
+CONFIG = {
+    "wam": {
+        "data": {"seed": 7, "validation_seed": 1007, "test_seed": 2007, "chunk_frames": 60,
+                 "train_chunks": 2, "validation_chunks": 1, "test_chunks": 3},
+        "methods": ["hsepsr", "kernel_regression", "nn"],
+        "train_sizes": [50, 100],
+        "ranks": [10, 20],
+        "seeds": [0, 1],
+        "model": {"ridge": 1e-3},
+        "tune": {"observation_ridge": [1e-3, 1e-6]},
+        "paper_rules": ["observation_ridge"],
+        "evaluation": {"seed": 0, "n_starts": 3, "filter_steps": 10, "burn_in": 10,
+                       "predict_steps": 10},
+        "figures": {"train_size": 100, "rank": 20, "seed": 1, "fig4_steps": [5, 30],
+                    "image_steps": [1, 2, 4, 8]},
+    }
+}  # fmt: skip
+
+
+def _config(path, value):
+    """CONFIG with ``wam.<path>`` (keys) set to ``value``."""
+    config = copy.deepcopy(CONFIG)
+    *parents, last = path
+    node = config["wam"]
+    for key in parents:
+        node = node[key]
+    node[last] = value
+    return config
+
+
+def test_sweep_points_per_method_variant_and_candidate():
+    swept = sweep(CONFIG)
+    test = swept.test
+    assert list(test.columns) == ["method", "train_size", "rank", "seed", "variant"]
+    # HSE-PSR: 2 sizes x 2 ranks x 2 seeds x (selected, paper_observation_ridge); each
+    # baseline: 2 sizes x rank 0 x 2 seeds, selected only (the paper rule is HSE-PSR's)
+    assert test["method"].value_counts().to_dict() == {"hsepsr": 16, "kernel_regression": 4,
+                                                        "nn": 4}  # fmt: skip
+    assert set(test.loc[test["method"] != "hsepsr", "rank"]) == {0}
+    assert set(test["variant"]) == {"selected", "paper_observation_ridge"}
+    assert test.iloc[0].tolist() == ["hsepsr", 50, 10, 0, "selected"]
+    validation = swept.validation
+    assert list(validation.columns) == ["method", "train_size", "rank", "seed", "observation_ridge"]
+    assert len(validation) == 16 and set(validation["method"]) == {"hsepsr"}
+    assert swept.named["figure"].to_dict("records") == [figure_point(CONFIG["wam"])]
+    assert figure_point(CONFIG["wam"]) == {"method": "hsepsr", "train_size": 100, "rank": 20,
+                                           "seed": 1, "variant": "selected"}  # fmt: skip
+
+
+def test_splits_give_each_split_its_world_seed_and_chunks():
+    assert splits(CONFIG["wam"]) == {"train": (7, 2), "validation": (1007, 1), "test": (2007, 3)}
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "message"),
+    [
+        (["tune", "observation_ridge"], [0], "candidate 0 must be a number > 0"),
+        (["paper_rules"], ["decay"], "wam.paper_rules: 'decay' must be one of"),
+        (["data", "test_seed"], 7, r"wam test seeds \[7, 8\) overlap the train seeds"),
+        (["train_sizes"], [50, 500], r"wam.train_sizes=500 must be <= 120"),
+        (["evaluation", "predict_steps"], 55, r"burn_in \+ predict_steps\)=65 must be <= wam.d"),
+        (["figures", "image_steps"], [1, 16], r"wam.figures.image_steps=\[1, 16\] must be <= 10"),
+        (["figures", "fig4_steps"], [5, 61], r"wam.figures.fig4_steps=\[5, 61\] must be <= 60"),
+        (["figures", "rank"], 30, r"wam.figures.rank=30 must be one of wam.ranks=\[10, 20\]"),
+        (["figures", "seed"], 2, r"wam.figures.seed=2 must be one of wam.seeds"),
+        (["methods"], ["nn"], r"wam.methods=\['nn'\] must include 'hsepsr'"),
+    ],
+)
+def test_check_config_names_the_bad_key(path, value, message):
+    config = _config(path, value)
+    with pytest.raises(ValueError, match=message):
+        check_config(config)
+    with pytest.raises(ValueError, match=message):
+        sweep(config)

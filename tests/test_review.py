@@ -224,35 +224,27 @@ def test_report_opens_in_headless_chromium_with_every_figure(tiny_run):
         assert figure in dom
 
 
-def _reuse_inputs(tiny_run, workdir):
-    """CI time: the tiny run's Drake traces and benchmark results (inputs, not tables)."""
-    results = tiny_run / "results"
-    for experiment in ("inhand", "wam"):
-        data = workdir / "results" / experiment / "data"
-        shutil.copytree(results / experiment / "data", data)
-    shutil.copytree(results / "bench", workdir / "results" / "bench")
-    (workdir / "results" / "benchmarks").mkdir()
-    for timing in (results / "benchmarks").glob("bench_*.tsv"):
-        shutil.copy2(timing, workdir / "results" / "benchmarks")
+def _arcube_tables(workdir):
+    return {name: table for name, table in _tables(workdir).items() if name.startswith("arcube")}
 
 
 def test_a_killed_run_resumes_to_the_tables_of_an_uninterrupted_one(tiny_run, tmp_path):
-    """SIGKILL to `make run` in the middle of a job, then `make run` again."""
+    """SIGKILL to `make run` in the middle of a job, then `make run` again (the arcube target:
+    the resume machinery is the same for every rule, and arcube needs no Drake)."""
     workdir = make_workdir(tmp_path / "killed", TINY)
     shutil.copy(REPO / "Makefile", workdir)
-    _reuse_inputs(tiny_run, workdir)
     venv = Path(sys.executable).parent.parent  # the tests' environment, not a new .venv
-    make = ["make", "-C", str(workdir), "-o", str(venv / ".installed"), f"VENV={venv}", "run"]
+    make = ["make", "-C", str(workdir), "-o", str(venv / ".installed"), f"VENV={venv}", "run",
+            "TARGETS=arcube"]  # fmt: skip
     first = subprocess.Popen(
         make, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
     )
     running = workdir / ".snakemake" / "incomplete"  # a marker per output of a running job
-    finished = workdir / "results" / "inhand" / "validation"
-    deadline = time.monotonic() + 1200  # a guard against a hung run, not a measurement
-    while not (list(finished.rglob("scores.csv")) and any(running.glob("*"))):
+    deadline = time.monotonic() + 600  # a guard against a hung run, not a measurement
+    while not any(running.glob("*")):
         assert first.poll() is None, "the run ended before it could be killed"
         assert time.monotonic() < deadline
-        time.sleep(0.1)
+        time.sleep(0.05)
     os.killpg(first.pid, signal.SIGKILL)  # make, snakemake and the running jobs
     first.wait()
     assert (workdir / ".snakemake" / "locks").is_dir()  # what the killed run left
@@ -260,8 +252,8 @@ def test_a_killed_run_resumes_to_the_tables_of_an_uninterrupted_one(tiny_run, tm
     assert second.returncode == 0, second.stderr[-3000:]
     notes = [line for line in second.stderr.splitlines() if line.startswith("psr-workbench:")]
     assert len(notes) == 1 and "removed: left by a killed run" in notes[0]
-    uninterrupted, resumed = _tables(tiny_run), _tables(workdir)
-    assert sorted(uninterrupted) == sorted(resumed)
+    uninterrupted, resumed = _arcube_tables(tiny_run), _arcube_tables(workdir)
+    assert sorted(uninterrupted) == sorted(resumed) and uninterrupted
     for name in uninterrupted:
         pd.testing.assert_frame_equal(uninterrupted[name], resumed[name], obj=name)
     assert not list((workdir / "results").rglob("*.tmp*"))
@@ -270,13 +262,13 @@ def test_a_killed_run_resumes_to_the_tables_of_an_uninterrupted_one(tiny_run, tm
 
 @pytest.mark.cluster
 def test_cluster_generic_executor_gives_the_local_tables(tiny_run, tmp_path):
+    """The arcube target through a fake scheduler: every sweep point is a cluster job."""
     workdir = make_workdir(tmp_path / "cluster", TINY)
-    # every sweep point, table, figure and run-index job goes through the fake scheduler
-    _reuse_inputs(tiny_run, workdir)
     fake = REPO / "tests" / "fake_cluster"
     state = tmp_path / "jobs"
     result = run_snakemake(
         workdir,
+        "arcube",
         "--executor",
         "cluster-generic",
         "--cluster-generic-submit-cmd",
@@ -294,7 +286,7 @@ def test_cluster_generic_executor_gives_the_local_tables(tiny_run, tmp_path):
     )
     assert result.returncode == 0, result.stderr[-3000:]
     submitted = list(state.glob("*.exit"))
-    assert len(submitted) >= JOBS["arcube"] + JOBS["inhand"]  # every point is a cluster job
+    assert len(submitted) == JOBS["arcube"]  # every point is a cluster job, nothing else
     assert all(p.read_text().strip() == "0" for p in submitted)
     properties = [line for p in state.glob("*.sh") for line in p.read_text().splitlines()]
     rules = {
@@ -302,11 +294,8 @@ def test_cluster_generic_executor_gives_the_local_tables(tiny_run, tmp_path):
         for line in properties
         if line.startswith("# properties =")
     }
-    assert {"arcube_trials", "inhand_point", "wam_point", "srl_represent"} <= rules
-    # tables, figures, selection and the run index are localrules: run by Snakemake itself
-    local_rules = {"inhand_tables", "select", "review_runs", "srl_figure", "srl_point", "wam_fig3a"}
-    assert not rules & local_rules
-    local, cluster = _tables(tiny_run), _tables(workdir)
-    assert sorted(local) == sorted(cluster)
+    assert rules == {"arcube_trials"}  # tables and figures are localrules: Snakemake runs them
+    local, cluster = _arcube_tables(tiny_run), _arcube_tables(workdir)
+    assert sorted(local) == sorted(cluster) and local
     for name in local:
         pd.testing.assert_frame_equal(local[name], cluster[name], obj=name)

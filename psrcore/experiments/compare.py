@@ -154,6 +154,13 @@ DECLARATION = Experiment(
     tunables=_CatalogueTunables(),
     allow_unscored=True,
     inner_axes=("train_size",),
+    targets=(
+        "results/tables/compare.csv",
+        "results/tables/compare_summary.md",
+        "results/tables/compare_selection.csv",
+        "results/figures/compare_heatmap.png",
+        "results/figures/compare_learning_curves.png",
+    ),
 )
 NO_STATE = "history-free model: no state"
 NO_LABELS = "the world has no ground-truth labels"

@@ -25,9 +25,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from psrcore.adapters import long_run_belief
-from psrcore.data import Trajectory, data_seed_order, load_trajectories
+from psrcore.data import Trajectory, data_seed_order, load_chunk, load_trajectories
 from psrcore.domains.pomdp_file import load_domain
-from psrcore.experiments.wam import load_chunk
 
 __all__ = [
     "DRAKE_WORLDS",

@@ -23,6 +23,16 @@ from psrcore.experiments.declaration import (
     Tunable,
     paper_or,
 )
+from psrcore.experiments.sweeps import (
+    Sweep,
+    check_splits,
+    product_points,
+    require_member,
+    select_points,
+    split_files,
+    with_candidates,
+    with_variants,
+)
 from psrcore.models import make_estimator
 from psrcore.planning.calibrating import OraclePolicy, RandomPolicy
 from psrcore.planning.embedded import BeliefSpace
@@ -78,6 +88,16 @@ DECLARATION = Experiment(
     ),
     plan_metric=Metric("new_goal_success_rate", "scores.csv", lower_is_better=False),
     plan_keys=("method", "rank", "n_windows"),
+    targets=(
+        "results/tables/inhand_filtering.csv",
+        "results/tables/inhand_goals.csv",
+        "results/tables/inhand_selection.csv",
+        "results/tables/inhand_plan_selection.csv",
+        "results/figures/inhand_fig2c_features.png",
+        "results/figures/inhand_fig3_bspace.png",
+        "results/figures/inhand_fig4_filtering.png",
+        "results/figures/inhand_fig5_values.png",
+    ),
 )
 
 # The closed loop's action rules (config inhand.policies): "paper" is §V-C's greedy action of
@@ -682,3 +702,152 @@ def feature_vectors(trace, fitted, n_windows, seed):
         vectors[kind] = model.window_features(train)[0]
         _LOG.info("%s: %d windows x %d features", kind, *vectors[kind].shape)
     return vectors
+
+
+# The workflow's view of config ``inhand`` (workflow/rules/inhand.smk): its checks, its sweep
+# and the values its rules derive from it.
+DATA_SPLITS = ("train", "validation", "test")  # the splits with data files (rule inhand_simulate)
+SWEEP_AXES = {"features": "features", "rank": "ranks", "n_windows": "n_windows", "seed": "seeds"}
+CLOSED_LOOP_SEED_OFFSET = 10000  # closed-loop worlds start this far past their split's seed
+
+
+def splits(section):
+    """``{split: (first world seed, count)}`` of config ``inhand``: the data files of train
+    (chunks), validation and test (sequences), then the closed loops' worlds. Loop ``j`` of
+    data seed ``s`` runs in world ``test_seed + 10000 + s * test_loops + j`` (§V-C), validation
+    world ``i`` in ``validation_seed + 10000 + i`` (rule inhand_plan_validate)."""
+    data = section["data"]
+    loops = data.get("test_loops", 1)
+    return {
+        "train": (data["seed"], data["train_chunks"]),
+        "validation": (data["validation_seed"], data["validation_sequences"]),
+        "test": (data["test_seed"], data["test_sequences"]),
+        "closed loop": (data["test_seed"] + CLOSED_LOOP_SEED_OFFSET,
+                        (max(section["seeds"]) + 1) * loops),
+        "validation closed loop": (data["validation_seed"] + CLOSED_LOOP_SEED_OFFSET,
+                                   data["validation_loops"]),
+    }  # fmt: skip
+
+
+def split_data(section):
+    """``{split: data files}`` of :data:`DATA_SPLITS` (rule inhand_simulate's outputs)."""
+    counts = splits(section)
+    return {split: split_files(EXPERIMENT, split, counts[split][1]) for split in DATA_SPLITS}
+
+
+def data_seed(section, split, index):
+    """The world seed of data file ``index`` of ``split``: the split's first seed + index."""
+    return splits(section)[split][0] + int(index)
+
+
+def loop_world_seed(section, seed):
+    """The world seed of data seed ``seed``'s first closed loop (its loop ``j``: + j)."""
+    return splits(section)["closed loop"][0] + int(seed) * section["data"].get("test_loops", 1)
+
+
+def closed_loop_windows(section):
+    """The training sizes whose points run closed loops (config ``inhand.closed_loop_windows``,
+    default all): plan validation and the test loops, as paper 000 §V-C runs them on its
+    1312-window model; the other sizes only filter."""
+    return section.get("closed_loop_windows", section["n_windows"])
+
+
+def is_closed_loop(section, n_windows):
+    """Whether the points of training size ``n_windows`` run closed loops."""
+    return int(n_windows) in closed_loop_windows(section)
+
+
+def point_policies(section, variant, n_windows):
+    """The closed-loop policies of the test point of ``variant`` and ``n_windows``
+    (:func:`variant_policies` of config ``inhand.policies``)."""
+    return variant_policies(variant, section["policies"], is_closed_loop(section, n_windows))
+
+
+def point_metrics(section):
+    """``row -> metric names`` of the run index (:func:`point_metric_names`) for a row of the
+    test points: without the closed loop's at a size that runs none."""
+    return lambda row: point_metric_names(is_closed_loop(section, row["n_windows"]))
+
+
+def filtering_space(section):
+    """The B-space parameters of the filtering stage (rule inhand_validate): config
+    ``inhand.space`` and each plan setting's first candidate, since the read-out, the nearest
+    embedded state (§V-B), does not depend on them."""
+    first = {name: values[0] for name, values in section.get("plan_tune", {}).items()}
+    return {**section["space"], **first}
+
+
+def check_config(config):
+    """The cross-key checks of config ``inhand`` (the schema checks each key alone).
+
+    Raises ValueError naming the key: the declaration's tuning and paper-rule keys, every plan
+    setting given or tuned, disjoint non-empty splits, training sizes within the windows the
+    chunks hold (Alg. 1), the figure point and the closed-loop sizes within the sweep. The
+    world overrides are checked by their dataclass in the workflow (``check_world`` of
+    common.smk).
+    """
+    section = config[EXPERIMENT]
+    data, model = section["data"], section["model"]
+    DECLARATION.check_config(section)
+    plan_tune = section.get("plan_tune", {})
+    for tunable in DECLARATION.plan_tunables:
+        if tunable.name not in section["space"] and tunable.name not in plan_tune:
+            raise ValueError(
+                f"config key inhand.space.{tunable.name} is missing: give it "
+                f"({tunable.allowed}) or its candidates in inhand.plan_tune.{tunable.name}"
+            )
+    check_splits(EXPERIMENT, splits(section))
+    windows = (
+        data["train_chunks"] * data["episodes_per_chunk"]
+        * windows_per_episode(data["actions_per_episode"], model["window"])
+    )  # fmt: skip
+    for n_windows in section["n_windows"]:
+        if not model["n_centers"] <= n_windows <= windows:
+            raise ValueError(
+                f"config key inhand.n_windows={n_windows} must be in [inhand.model.n_centers="
+                f"{model['n_centers']}, {windows}] (the windows that "
+                "inhand.data.train_chunks x episodes_per_chunk x actions_per_episode give)"
+            )
+    figures = section["figures"]
+    for key, plural in (("rank", "ranks"), ("n_windows", "n_windows"), ("seed", "seeds")):
+        require_member(f"inhand.figures.{key}", figures[key], f"inhand.{plural}", section[plural])
+    closed_loop = closed_loop_windows(section)
+    for n_windows in closed_loop:
+        require_member("inhand.closed_loop_windows", n_windows, "inhand.n_windows",
+                       section["n_windows"])  # fmt: skip
+    require_member("inhand.figures.n_windows", figures["n_windows"],
+                   "inhand.closed_loop_windows", closed_loop)  # fmt: skip
+
+
+def sweep(config):
+    """The points of config ``inhand``, checked first (:func:`check_config`).
+
+    Returns a :class:`~psrcore.experiments.sweeps.Sweep`: ``test``, every feature kind x rank
+    x training size x seed x variant, but a variant of a planning-only rule only at the sizes
+    that run closed loops (:func:`variant_runs`); ``validation``, those points (without the
+    variant) x each candidate of ``tune``; ``named``: ``plan``, the points at the closed-loop
+    sizes x each candidate of ``plan_tune`` (the second stage); ``closed_loop``, the test points
+    at those sizes (their goals are tabulated); ``figure``, the selected test point of config
+    ``inhand.figures``, one per feature kind (Figs. 2(c)-5).
+    """
+    check_config(config)
+    section = config[EXPERIMENT]
+    grid = product_points(section, SWEEP_AXES)
+    variants = with_variants(DECLARATION, grid, section)
+    closed_loop = closed_loop_windows(section)
+    at_closed_loop = variants["n_windows"].isin(closed_loop)
+    runs = [variant_runs(variant, closed) for variant, closed
+            in zip(variants["variant"], at_closed_loop, strict=True)]  # fmt: skip
+    test = variants[runs]
+    figures = {key: section["figures"][key] for key in ("rank", "n_windows", "seed")}
+    return Sweep(
+        test,
+        with_candidates(DECLARATION, grid, section),
+        named={
+            "plan": with_candidates(
+                DECLARATION, grid[grid["n_windows"].isin(closed_loop)], section, "plan_tune"
+            ),
+            "closed_loop": test[test["n_windows"].isin(closed_loop)],
+            "figure": select_points(test, **figures, variant=SELECTED_VARIANT),
+        },
+    )

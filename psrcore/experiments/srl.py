@@ -32,6 +32,7 @@ point that one call with every method returns.
 
 import contextlib
 import functools
+import itertools
 import logging
 import time
 import warnings
@@ -46,11 +47,13 @@ from sklearn.preprocessing import StandardScaler
 
 from psrcore.data import as_trajectory_list
 from psrcore.experiments.compare import cannot_run
-from psrcore.experiments.declaration import Experiment, Metric
+from psrcore.experiments.compare_sweep import MODEL_FILE as COMPARE_MODEL_FILE
+from psrcore.experiments.declaration import SELECTED_VARIANT, Experiment, Metric
 from psrcore.experiments.inhand import point_training
+from psrcore.experiments.sweeps import Sweep, points, require_member, select_points
 from psrcore.experiments.wam import seed_training
 from psrcore.metrics import gtc, knn_mse, nieqa
-from psrcore.models import model_entry
+from psrcore.models import import_plugins, model_entry
 from psrcore.srl import AutoEncoder, RoboticPriors
 from psrcore.utils.plotting import pyplot
 from psrcore.utils.stats import group_intervals
@@ -113,6 +116,11 @@ DECLARATION = Experiment(
             where=f"method == '{method}'",
         )
         for method in FITTED
+    ),
+    targets=(
+        "results/tables/srl_scores.csv",
+        "results/tables/srl_table.md",
+        "results/figures/srl_projections.png",
     ),
 )
 
@@ -547,6 +555,65 @@ def selection_point(data, seed, config):
             f"{section['seeds']} (srl scores that seed's PSR, on that seed's training data)"
         )
     return {**point, "seed": seed}
+
+
+def check_config(config):
+    """The cross-key checks of config ``srl`` (the schema checks each key alone).
+
+    srl's seeds are data seeds: when a data set is one of compare's worlds, compare's models
+    of each seed are scored on it, so each must be one of ``compare.seeds``; and each data
+    set's PSR of each seed must be a point of its experiment (:func:`selection_point`).
+    Raises ValueError naming the key.
+    """
+    section, compare = config["srl"], config["compare"]
+    if set(DATA) & set(compare["worlds"]):
+        for seed in section["seeds"]:
+            require_member("srl.seeds", seed, "compare.seeds", compare["seeds"])
+    for data, seed in itertools.product(DATA, section["seeds"]):
+        selection_point(data, seed, config)
+
+
+def sweep(config):
+    """The points of srl: test, every data set x seed (joined by rule srl_point); ``methods``,
+    each of those x every representation, one srl_represent job each (:data:`METHODS` and
+    the ``compare_<model>`` of compare's models on the data set's world, fitted by rule
+    compare_fit, a plug-in's of ``compare.model_plugins`` among them); ``figure``, the
+    first seed's points (one row each in the projections figure)."""
+    check_config(config)
+    section, compare = config["srl"], config["compare"]
+    import_plugins(compare.get("model_plugins", []))
+    test = points(itertools.product(DATA, section["seeds"]), ["data", "seed"])
+    rows = [
+        (data, seed, method)
+        for data, seed in itertools.product(DATA, section["seeds"])
+        for method in [
+            *METHODS,
+            *catalogue_methods(compare["models"] if data in compare["worlds"] else [], data),
+        ]
+    ]
+    figure = select_points(test, seed=section["seeds"][0])
+    methods = points(rows, ["data", "seed", "method"])
+    return Sweep(test, named={"methods": methods, "figure": figure})
+
+
+def psr_point(config, data, seed):
+    """The point of ``data``'s experiment whose fitted model is srl's PSR of ``seed``: its
+    selected variant at :func:`selection_point` (rules inhand_fit and wam_fit)."""
+    return {**selection_point(data, seed, config), "variant": SELECTED_VARIANT}
+
+
+def compare_model_files(config, data, method, seed):
+    """The file of compare's fitted model that srl ``method`` of ``data`` and ``seed`` reads
+    (rule compare_fit): for a ``compare_<model>`` method, ``<model>`` on world ``data`` at
+    its largest training size and seed ``seed`` (one of compare's: :func:`check_config`);
+    none for another method."""
+    if not method.startswith(CATALOGUE_PREFIX):
+        return []
+    model_file = COMPARE_MODEL_FILE.format(
+        world=data, model=method.removeprefix(CATALOGUE_PREFIX),
+        train_size=max(config["compare"][data]["train_sizes"]), seed=seed,
+    )  # fmt: skip
+    return [model_file]
 
 
 # how each data set's PSR filter meets a step it cannot update: the TPSR restarts (counted

@@ -28,6 +28,11 @@ class Sweep:
     validation: pd.DataFrame | None = None
     named: dict = field(default_factory=dict)
 
+    def point_sets(self):
+        """Every point set by name: ``test``, ``validation`` (when there is one), the named."""
+        validation = {} if self.validation is None else {"validation": self.validation}
+        return {"test": self.test, **validation, **self.named}
+
 
 def require_member(key, value, allowed_key, allowed):
     """Raise ValueError naming config ``key`` unless ``value`` is one of ``allowed``."""
@@ -77,6 +82,11 @@ def select_points(frame, **values):
     for column, value in values.items():
         frame = frame[frame[column] == value]
     return frame
+
+
+def split_files(experiment, split, count):
+    """The ``count`` data files of one split: results/<experiment>/data/<split>~<i>.npz."""
+    return [f"results/{experiment}/data/{split}~{index}.npz" for index in range(count)]
 
 
 def check_splits(experiment, splits):

@@ -28,17 +28,26 @@ import time
 import numpy as np
 import pandas as pd
 
-from psrcore.data import Trajectory, data_seed_order
+from psrcore.data import Trajectory, data_seed_order, load_chunk
 from psrcore.experiments.declaration import (
+    SELECTED_VARIANT,
     Experiment,
     Metric,
     PaperRule,
     Tunable,
     paper_or,
 )
+from psrcore.experiments.sweeps import (
+    Sweep,
+    check_splits,
+    points,
+    require_member,
+    select_points,
+    with_candidates,
+    with_variants,
+)
 from psrcore.models import make_estimator
 from psrcore.utils import make_rng
-from psrcore.utils.io import load_npz
 from psrcore.utils.stats import group_intervals
 from psrcore.utils.tables import prepend_columns
 from psrcore.utils.validation import is_positive_number
@@ -47,18 +56,22 @@ __all__ = [
     "EXPERIMENT",
     "METHODS",
     "PHASES",
+    "check_config",
     "error_table",
     "evaluate",
     "figure_images",
+    "figure_point",
     "filter_starts",
     "fit_method",
     "fit_point",
     "load_chunk",
     "per_start_metrics",
     "seed_training",
+    "splits",
     "start_points",
     "summarise_metrics",
     "summarise_steps",
+    "sweep",
     "training_prefix",
     "window_length",
 ]
@@ -96,7 +109,110 @@ DECLARATION = Experiment(
         Tunable("observation_ridge", "model", "a number > 0", is_positive_number, ("hsepsr",)),
     ),
     paper_rules=(PaperRule("observation_ridge", "model", None, ("hsepsr",)),),
+    targets=(
+        "results/tables/wam_errors.csv",
+        "results/tables/wam_summary.csv",
+        "results/tables/wam_summary.md",
+        "results/tables/wam_steps.csv",
+        "results/tables/wam_selection.csv",
+        "results/figures/wam_fig3a_encoder.png",
+        "results/figures/wam_fig4_images.png",
+        "results/figures/wam_fig5ab_mse.png",
+        "results/figures/wam_fig5cd_images.png",
+        "results/figures/wam_fig6_one_step.png",
+    ),
 )
+# split -> the config keys (wam.data) of its world seed and of its number of chunks
+SPLIT_KEYS = {
+    "train": ("seed", "train_chunks"),
+    "validation": ("validation_seed", "validation_chunks"),
+    "test": ("test_seed", "test_chunks"),
+}
+# the sweep columns; the baselines have no rank: they get rank 0
+SWEEP_AXES = ["method", "train_size", "rank", "seed"]
+
+
+def splits(section):
+    """``{split: (world seed, number of chunks)}`` of config ``wam.data``.
+
+    Each split's chunks are streams of its one world seed (``envs_drake.wam.chunk_rng``).
+    """
+    data = section["data"]
+    return {split: (data[seed], data[count]) for split, (seed, count) in SPLIT_KEYS.items()}
+
+
+def figure_point(section):
+    """The sweep point (column -> value) of Figs. 4 and 5C-D: HSE-PSR at config
+    ``wam.figures``' training size, rank and seed, its selected variant."""
+    figures = section["figures"]
+    values = {key: figures[key] for key in ("train_size", "rank", "seed")}
+    return {"method": "hsepsr", **values, "variant": SELECTED_VARIANT}
+
+
+def check_config(config):
+    """The cross-key checks of config ``wam`` (the schema checks each key alone).
+
+    Raises ValueError naming the key: the declaration's tuning and paper-rule keys, disjoint
+    split seeds, training sizes and evaluation windows the chunks hold, figure steps and the
+    figure point within the sweep (paper 001, Figs. 4-6 show HSE-PSR). The world overrides
+    are checked by their dataclass in the workflow (``check_world`` of common.smk).
+    """
+    section = config["wam"]
+    data, evaluation, figures = section["data"], section["evaluation"], section["figures"]
+    DECLARATION.check_config(section)
+    check_splits("wam", {split: (seed, 1) for split, (seed, _) in splits(section).items()})
+    train_frames = data["train_chunks"] * data["chunk_frames"]
+    for size in section["train_sizes"]:
+        if size > train_frames:
+            raise ValueError(
+                f"config key wam.train_sizes={size} must be <= {train_frames} (the frames that "
+                "wam.data.train_chunks x wam.data.chunk_frames give)"
+            )
+    window = window_length(
+        *(evaluation[key] for key in ("filter_steps", "burn_in", "predict_steps"))
+    )
+    if window > data["chunk_frames"]:
+        raise ValueError(
+            f"config key wam.evaluation: max(filter_steps, burn_in + predict_steps)={window}"
+            f" must be <= wam.data.chunk_frames={data['chunk_frames']} (a held-out chunk)"
+        )
+    for key, limit, source in (
+        ("image_steps", min(evaluation["filter_steps"], evaluation["predict_steps"]),
+         "wam.evaluation.filter_steps and predict_steps"),
+        ("fig4_steps", data["chunk_frames"], "wam.data.chunk_frames"),
+    ):  # fmt: skip
+        if max(figures[key]) > limit:
+            raise ValueError(
+                f"config key wam.figures.{key}={figures[key]} must be <= {limit} ({source})"
+            )
+    for key, plural in (("train_size", "train_sizes"), ("rank", "ranks"), ("seed", "seeds")):
+        require_member(f"wam.figures.{key}", figures[key], f"wam.{plural}", section[plural])
+    if "hsepsr" not in section["methods"]:
+        raise ValueError(
+            f"config key wam.methods={section['methods']} must include 'hsepsr' (Figs. 4-6 show it)"
+        )
+
+
+def sweep(config):
+    """The points of config ``wam``, checked first (:func:`check_config`).
+
+    Returns a :class:`~psrcore.experiments.sweeps.Sweep`: ``test``, every method x training
+    size x rank (HSE-PSR's; 0 for the baselines) x seed x variant; ``validation``, the
+    HSE-PSR points x each tuned candidate; ``named["figure"]``, :func:`figure_point`.
+    """
+    check_config(config)
+    section = config["wam"]
+    rows = [
+        (method, train_size, rank, seed)
+        for method in section["methods"]
+        for train_size in section["train_sizes"]
+        for rank in (section["ranks"] if method == "hsepsr" else [0])
+        for seed in section["seeds"]
+    ]
+    frame = points(rows, SWEEP_AXES)
+    test = with_variants(DECLARATION, frame, section)
+    figure = select_points(test, **figure_point(section))
+    return Sweep(test, with_candidates(DECLARATION, frame, section), {"figure": figure})
 
 
 def training_prefix(trajectories, n_frames):
@@ -153,19 +269,6 @@ def start_points(lengths, n_starts, length, seed):
     chunk = np.searchsorted(np.cumsum(counts), draws, side="right")
     offset = draws - np.concatenate([[0], np.cumsum(counts)[:-1]])[chunk]
     return np.stack([chunk, offset], axis=1).astype(np.int64)
-
-
-def load_chunk(path):
-    """A recorded babbling chunk (rule wam_simulate) as a Trajectory and its image shape.
-
-    Depth is stored as uint16 millimetres (0 = no return, the Kinect's format) and read back
-    as float32 metres; labels are the true joint angles.
-    """
-    arrays, sidecar = load_npz(path)
-    observations = arrays["depth_mm"].astype(np.float32) / np.float32(1000.0)
-    trajectory = Trajectory(arrays["actions"], observations, arrays["joint_positions"])
-    params = sidecar["metadata"]["params"]
-    return trajectory, (params["image_height"], params["image_width"])
 
 
 def fit_method(method, train, rank, model_params, seed):

@@ -7,7 +7,7 @@ from snakemake.utils import Paramspace
 
 from psrcore.experiments import sweeps
 from psrcore.experiments.declaration import SELECTED_VARIANT
-from psrcore.experiments.sweeps import check_splits, require_member
+from psrcore.experiments.sweeps import split_files
 
 EXPERIMENTS = {}
 
@@ -63,31 +63,6 @@ def check_world(key, scenario, overrides):
 def space(frame):
     """The Paramspace of a sweep frame (psrcore.experiments.sweeps)."""
     return Paramspace(frame.reset_index(drop=True))
-
-
-def sweep_space(rows, columns):
-    """A Paramspace of ``rows`` (an iterable of tuples) with ``columns``."""
-    return space(sweeps.points(rows, columns))
-
-
-def product_space(section, axes):
-    """The Paramspace of every combination of the config lists ``section[plural]``."""
-    return space(sweeps.product_points(section, axes))
-
-
-def with_variants(declaration, space_, section):
-    """``space_`` with a ``variant`` column: selected, and each configured paper rule."""
-    return space(sweeps.with_variants(declaration, space_.dataframe, section))
-
-
-def with_candidates(declaration, space_, section, key="tune"):
-    """Validation points: every row of ``space_`` its method tunes x each candidate."""
-    return space(sweeps.with_candidates(declaration, space_.dataframe, section, key))
-
-
-def split_files(experiment, split, count):
-    """The ``count`` data files of one split: results/<experiment>/data/<split>~<i>.npz."""
-    return [f"results/{experiment}/data/{split}~{index}.npz" for index in range(count)]
 
 
 def point_files(experiment, name, space):

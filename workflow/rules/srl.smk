@@ -1,95 +1,23 @@
 # Paper 002: KNN-MSE, NIEQA and GTC of every learned state representation of the workbench.
 # One srl_represent job per data set, seed and representation (each independent of the others),
 # joined per data set and seed by srl_point: the sweep point of the run index.
-import itertools
-
 from psrcore.experiments.srl import DECLARATION as SRL_DECLARATION
-from psrcore.experiments.srl import CATALOGUE_PREFIX as SRL_CATALOGUE_PREFIX
 from psrcore.experiments.srl import METHODS as SRL_METHODS
-from psrcore.experiments.srl import catalogue_methods as srl_catalogue_methods
-from psrcore.experiments.srl import selection_point as srl_selection_point
+from psrcore.experiments.srl import compare_model_files as srl_compare_model_files
+from psrcore.experiments.srl import psr_point as srl_psr_point
+from psrcore.experiments.srl import sweep as srl_sweep
 
 SRL = config["srl"]
-SRL_SPACE = sweep_space(
-    itertools.product(SRL_DECLARATION.methods, SRL["seeds"]), ["data", "seed"]
-)
-# paper 002's methods, and compare's models with a state on each data set's world (fitted by
-# rule compare_fit: a model plug-in of compare.model_plugins is scored here too)
-SRL_METHOD_SPACE = sweep_space(
-    [
-        (data, seed, method)
-        for data in SRL_DECLARATION.methods
-        for seed in SRL["seeds"]
-        for method in [
-            *SRL_METHODS,
-            *srl_catalogue_methods(
-                COMPARE["models"] if data in COMPARE["worlds"] else [], data
-            ),
-        ]
-    ],
-    ["data", "seed", "method"],
-)
+SRL_SWEEP = srl_sweep(config)
+SRL_SPACE = space(SRL_SWEEP.test)
+# paper 002's methods, and compare's models with a state on each data set's world
+SRL_METHOD_SPACE = space(SRL_SWEEP.named["methods"])
 SRL_CATEGORY = SRL_DECLARATION.category
-# srl's seeds are data seeds: compare's models of each are scored on its worlds
-for _seed in (
-    SRL["seeds"] if set(SRL_DECLARATION.methods) & set(COMPARE["worlds"]) else []
-):
-    require_member("srl.seeds", _seed, "compare.seeds", COMPARE["seeds"])
-# the experiment point each data set's PSR is, per seed (its selected variant)
-SRL_PSR_POINT = {
-    (data, seed): {
-        **srl_selection_point(data, seed, config),
-        "variant": SELECTED_VARIANT,
-    }
-    for data in SRL_DECLARATION.methods
-    for seed in SRL["seeds"]
-}
-# its fitted model (rules inhand_fit and wam_fit), looked up when a job needs it: inhand.smk
-# and wam.smk define the paths, and wam.smk is included after this file
-srl_model_file = lambda wildcards: {"inhand": inhand_model_file, "wam": wam_model_file}[
-    wildcards.data
-](SRL_PSR_POINT[(wildcards.data, int(wildcards.seed))])
-# compare's fitted model of a compare_<model> method: the world's largest training size and
-# the srl seed (one of compare's seeds: checked below)
-srl_compare_model = lambda wildcards: (
-    [
-        COMPARE_MODEL_FILE.format(
-            world=wildcards.data,
-            model=wildcards.method.removeprefix(SRL_CATALOGUE_PREFIX),
-            train_size=max(COMPARE[wildcards.data]["train_sizes"]),
-            seed=wildcards.seed,
-        )
-    ]
-    if wildcards.method.startswith(SRL_CATALOGUE_PREFIX)
-    else []
-)
-register_experiment(
-    SRL_DECLARATION,
-    SRL_SPACE,
-    [
-        "results/tables/srl_scores.csv",
-        "results/tables/srl_table.md",
-        "results/figures/srl_projections.png",
-    ],
-)
+register_experiment(SRL_DECLARATION, SRL_SPACE)
 
 
 wildcard_constraints:
     data="|".join(SRL_DECLARATION.methods),
-
-
-# the file `name` of every srl_represent job of one srl point (the input of srl_point)
-get_srl_method_files = lambda name: lambda wildcards: point_files(
-    "srl",
-    name,
-    select_space(SRL_METHOD_SPACE, data=wildcards.data, seed=int(wildcards.seed)),
-)
-
-
-# states of the first seed of every data set (one row each in the figure)
-SRL_FIGURE_STATES = point_files(
-    "srl", "states.npz", select_space(SRL_SPACE, seed=SRL["seeds"][0])
-)
 
 
 # cheap jobs run on the submitting host, not as cluster jobs
@@ -110,9 +38,16 @@ rule srl_represent:
     input:
         train=lambda wildcards: EXPERIMENTS[wildcards.data]["split_data"]["train"],
         test=lambda wildcards: EXPERIMENTS[wildcards.data]["split_data"]["test"],
-        # the experiment's selected, fitted PSR: its states, and its window for every method
-        model=srl_model_file,
-        compare_model=srl_compare_model,
+        # the experiment's selected, fitted PSR (rules inhand_fit and wam_fit): its states,
+        # and its window for every method; inhand.smk and wam.smk define the paths (wam.smk
+        # is included after this file)
+        model=lambda wildcards: {"inhand": inhand_model_file, "wam": wam_model_file}[
+            wildcards.data
+        ](srl_psr_point(config, wildcards.data, int(wildcards.seed))),
+        # compare's fitted model of a compare_<model> method (rule compare_fit)
+        compare_model=lambda wildcards: srl_compare_model_files(
+            config, wildcards.data, wildcards.method, wildcards.seed
+        ),
     output:
         scores=f"results/srl/{SRL_METHOD_SPACE.wildcard_pattern}/scores.csv",
         states=f"results/srl/{SRL_METHOD_SPACE.wildcard_pattern}/states.npz",
@@ -143,8 +78,21 @@ rule srl_represent:
 rule srl_point:
     """One srl data set and seed: every representation's scores and states, joined."""
     input:
-        scores=get_srl_method_files("scores.csv"),
-        states=get_srl_method_files("states.npz"),
+        # the files of every srl_represent job of the point
+        scores=lambda wildcards: point_files(
+            "srl",
+            "scores.csv",
+            select_space(
+                SRL_METHOD_SPACE, data=wildcards.data, seed=int(wildcards.seed)
+            ),
+        ),
+        states=lambda wildcards: point_files(
+            "srl",
+            "states.npz",
+            select_space(
+                SRL_METHOD_SPACE, data=wildcards.data, seed=int(wildcards.seed)
+            ),
+        ),
     output:
         scores=report(
             f"results/srl/{SRL_SPACE.wildcard_pattern}/scores.csv",
@@ -206,7 +154,8 @@ rule srl_tables:
 rule srl_figure:
     """2-D projections of every representation of each data set."""
     input:
-        states=SRL_FIGURE_STATES,
+        # states of the first seed of every data set (one row each in the figure)
+        states=point_files("srl", "states.npz", space(SRL_SWEEP.named["figure"])),
     output:
         figure=report(
             "results/figures/srl_projections.png",

@@ -1,117 +1,22 @@
 # Paper 001: HSE-PSR of the arm + depth camera world (envs_drake/wam.py), Figs. 3A-6.
 # Splits: training, validation and held-out chunks from disjoint world seeds; the tuned
 # values are chosen on validation start points (rule wam_validate, then select).
+from psrcore.experiments import wam as wam_experiment
 from psrcore.experiments.wam import DECLARATION as WAM_DECLARATION
-from psrcore.experiments.wam import window_length
 
 WAM = config["wam"]
 WAM_DATA = WAM["data"]
-WAM_EVALUATION = WAM["evaluation"]
-WAM_FIGURES = WAM["figures"]
-WAM_CATEGORY = WAM_DECLARATION.category
-WAM_DECLARATION.check_config(WAM)
 check_world("wam.world", "envs_drake.wam_params:WamParams", WAM["world"])
-WAM_SPLITS = {
-    "train": (WAM_DATA["seed"], WAM_DATA["train_chunks"]),
-    "validation": (WAM_DATA["validation_seed"], WAM_DATA["validation_chunks"]),
-    "test": (WAM_DATA["test_seed"], WAM_DATA["test_chunks"]),
-}
-# one world seed per split (chunks are streams of it, envs_drake.wam.chunk_rng)
-check_splits("wam", {split: (seed, 1) for split, (seed, _) in WAM_SPLITS.items()})
-_wam_train_frames = WAM_DATA["train_chunks"] * WAM_DATA["chunk_frames"]
-for _n in WAM["train_sizes"]:
-    if _n > _wam_train_frames:
-        raise ValueError(
-            f"config key wam.train_sizes={_n} must be <= {_wam_train_frames} (the frames that "
-            "wam.data.train_chunks x wam.data.chunk_frames give)"
-        )
-_wam_window = window_length(
-    *(WAM_EVALUATION[key] for key in ("filter_steps", "burn_in", "predict_steps"))
-)
-if _wam_window > WAM_DATA["chunk_frames"]:
-    raise ValueError(
-        f"config key wam.evaluation: max(filter_steps, burn_in + predict_steps)={_wam_window}"
-        f" must be <= wam.data.chunk_frames={WAM_DATA['chunk_frames']} (a held-out chunk)"
-    )
-for _key, _limit, _source in (
-    (
-        "image_steps",
-        min(WAM_EVALUATION["filter_steps"], WAM_EVALUATION["predict_steps"]),
-        "wam.evaluation.filter_steps and predict_steps",
-    ),
-    ("fig4_steps", WAM_DATA["chunk_frames"], "wam.data.chunk_frames"),
-):
-    if max(WAM_FIGURES[_key]) > _limit:
-        raise ValueError(
-            f"config key wam.figures.{_key}={WAM_FIGURES[_key]} must be <= {_limit} ({_source})"
-        )
-for _key, _plural in (
-    ("train_size", "train_sizes"),
-    ("rank", "ranks"),
-    ("seed", "seeds"),
-):
-    require_member(
-        f"wam.figures.{_key}", WAM_FIGURES[_key], f"wam.{_plural}", WAM[_plural]
-    )
-if "hsepsr" not in WAM["methods"]:
-    raise ValueError(
-        f"config key wam.methods={WAM['methods']} must include 'hsepsr' (Figs. 4-6 show it)"
-    )
-# baselines have no rank: they get rank 0 in the sweep table
-_wam_points = sweep_space(
-    [
-        (method, train_size, rank, seed)
-        for method in WAM["methods"]
-        for train_size in WAM["train_sizes"]
-        for rank in (WAM["ranks"] if method == "hsepsr" else [0])
-        for seed in WAM["seeds"]
-    ],
-    ["method", "train_size", "rank", "seed"],
-)
-WAM_SPACE = with_variants(WAM_DECLARATION, _wam_points, WAM)
-WAM_VALIDATION_SPACE = with_candidates(WAM_DECLARATION, _wam_points, WAM)
-WAM_POINT = WAM_SPACE.wildcard_pattern
-WAM_FIGURE_POINT = {
-    "method": "hsepsr",
-    "train_size": WAM_FIGURES["train_size"],
-    "rank": WAM_FIGURES["rank"],
-    "seed": WAM_FIGURES["seed"],
-    "variant": SELECTED_VARIANT,
-}
-
-
-# the fitted model (rule wam_fit) of a point of WAM_SPACE given as a dict
-wam_model_file = lambda point: f"results/models/wam/{WAM_POINT}/model.npz".format(
-    **point
-)
-WAM_FIGURE_MODEL = wam_model_file(WAM_FIGURE_POINT)
-# report labels of the figures: the figure point, or the methods at its size and rank
-WAM_FIGURE_LABELS = sweep_labels(WAM_SPACE, **WAM_FIGURE_POINT)
-WAM_METHOD_LABELS = sweep_labels(
-    WAM_SPACE, train_size=WAM_FIGURES["train_size"], rank=WAM_FIGURES["rank"]
-)
-WAM_TRAIN = split_files("wam", "train", WAM_SPLITS["train"][1])
-register_experiment(
-    WAM_DECLARATION,
-    WAM_SPACE,
-    [
-        "results/tables/wam_errors.csv",
-        "results/tables/wam_summary.csv",
-        "results/tables/wam_summary.md",
-        "results/tables/wam_steps.csv",
-        "results/tables/wam_selection.csv",
-        "results/figures/wam_fig3a_encoder.png",
-        "results/figures/wam_fig4_images.png",
-        "results/figures/wam_fig5ab_mse.png",
-        "results/figures/wam_fig5cd_images.png",
-        "results/figures/wam_fig6_one_step.png",
-    ],
-    WAM_VALIDATION_SPACE,
-    {
-        split: split_files("wam", split, WAM_SPLITS[split][1])
-        for split in ("train", "validation", "test")
-    },
-)
+WAM_SWEEP = wam_experiment.sweep(config)
+WAM_SPACE, WAM_VALIDATION_SPACE = space(WAM_SWEEP.test), space(WAM_SWEEP.validation)
+# the fitted model (rule wam_fit) of a point of WAM_SPACE; wam_model_file: of a point dict
+WAM_MODEL = f"results/models/wam/{WAM_SPACE.wildcard_pattern}/model.npz"
+wam_model_file = lambda point: WAM_MODEL.format(**point)
+# split -> (world seed, number of chunks), and its data files
+WAM_SPLITS = wam_experiment.splits(WAM)
+WAM_FILES = {s: split_files("wam", s, n) for s, (_, n) in WAM_SPLITS.items()}
+# targets: the declaration's
+register_experiment(WAM_DECLARATION, WAM_SPACE, None, WAM_VALIDATION_SPACE, WAM_FILES)
 
 
 wildcard_constraints:
@@ -159,8 +64,8 @@ rule wam_simulate:
 rule wam_validate:
     """One arm validation candidate: fit on train, score on validation."""
     input:
-        train=WAM_TRAIN,
-        validation=split_files("wam", "validation", WAM_SPLITS["validation"][1]),
+        train=WAM_FILES["train"],
+        validation=WAM_FILES["validation"],
     output:
         scores=f"results/wam/validation/{WAM_VALIDATION_SPACE.wildcard_pattern}/scores.csv",
         params=f"results/wam/validation/{WAM_VALIDATION_SPACE.wildcard_pattern}/params.json",
@@ -179,7 +84,7 @@ rule wam_validate:
     params:
         point=WAM_VALIDATION_SPACE.instance,
         model=WAM["model"],
-        evaluation=WAM_EVALUATION,
+        evaluation=WAM["evaluation"],
     script:
         "../scripts/wam_validate.py"
 
@@ -187,15 +92,15 @@ rule wam_validate:
 rule wam_fit:
     """One arm sweep point's method with its values chosen on validation, fitted and saved."""
     input:
-        train=WAM_TRAIN,
+        train=WAM_FILES["train"],
         selection="results/tables/wam_selection.csv",
     output:
-        model=f"results/models/wam/{WAM_POINT}/model.npz",
-        sidecar=f"results/models/wam/{WAM_POINT}/model.json",
+        model=WAM_MODEL,
+        sidecar=f"results/models/wam/{WAM_SPACE.wildcard_pattern}/model.json",
     log:
-        f"results/logs/wam_fit/{WAM_POINT}.log",
+        f"results/logs/wam_fit/{WAM_SPACE.wildcard_pattern}.log",
     benchmark:
-        f"results/benchmarks/wam_fit/{WAM_POINT}.tsv"
+        f"results/benchmarks/wam_fit/{WAM_SPACE.wildcard_pattern}.tsv"
     conda:
         "../envs/psrcore.yaml"
     # one thread, as wam_validate
@@ -213,22 +118,22 @@ rule wam_fit:
 rule wam_point:
     """One arm sweep point on test: its fitted model's filtering and prediction errors."""
     input:
-        model=f"results/models/wam/{WAM_POINT}/model.npz",
-        test=split_files("wam", "test", WAM_SPLITS["test"][1]),
+        model=WAM_MODEL,
+        test=WAM_FILES["test"],
     output:
-        steps=f"results/wam/{WAM_POINT}/steps.csv",
+        steps=f"results/wam/{WAM_SPACE.wildcard_pattern}/steps.csv",
         metrics=report(
-            f"results/wam/{WAM_POINT}/metrics.csv",
+            f"results/wam/{WAM_SPACE.wildcard_pattern}/metrics.csv",
             caption="../report/wam_point.rst",
-            category=WAM_CATEGORY,
+            category=WAM_DECLARATION.category,
             subcategory="Sweep points",
             labels=point_labels(WAM_SPACE),
         ),
-        params=f"results/wam/{WAM_POINT}/params.json",
+        params=f"results/wam/{WAM_SPACE.wildcard_pattern}/params.json",
     log:
-        f"results/logs/wam_point/{WAM_POINT}.log",
+        f"results/logs/wam_point/{WAM_SPACE.wildcard_pattern}.log",
     benchmark:
-        f"results/benchmarks/wam_point/{WAM_POINT}.tsv"
+        f"results/benchmarks/wam_point/{WAM_SPACE.wildcard_pattern}.tsv"
     conda:
         "../envs/psrcore.yaml"
     # one thread, as wam_validate
@@ -237,7 +142,7 @@ rule wam_point:
         **get_resources("wam_point"),
     params:
         point=WAM_SPACE.instance,
-        evaluation=WAM_EVALUATION,
+        evaluation=WAM["evaluation"],
     script:
         "../scripts/wam_point.py"
 
@@ -245,8 +150,8 @@ rule wam_point:
 rule wam_images:
     """Predicted depth images of the figure point for Figs. 4 and 5C-D."""
     input:
-        model=WAM_FIGURE_MODEL,
-        test=split_files("wam", "test", WAM_SPLITS["test"][1]),
+        model=wam_model_file(wam_experiment.figure_point(WAM)),
+        test=WAM_FILES["test"],
     output:
         images="results/wam/figure_images.npz",
         sidecar="results/wam/figure_images.json",
@@ -261,10 +166,10 @@ rule wam_images:
     resources:
         **get_resources("wam_images"),
     params:
-        point=WAM_FIGURE_POINT,
-        evaluation=WAM_EVALUATION,
-        image_steps=WAM_FIGURES["image_steps"],
-        fig4_steps=WAM_FIGURES["fig4_steps"],
+        point=wam_experiment.figure_point(WAM),
+        evaluation=WAM["evaluation"],
+        image_steps=WAM["figures"]["image_steps"],
+        fig4_steps=WAM["figures"]["fig4_steps"],
     script:
         "../scripts/wam_images.py"
 
@@ -278,14 +183,14 @@ rule wam_tables:
         errors=report(
             "results/tables/wam_errors.csv",
             caption="../report/wam_tables.rst",
-            category=WAM_CATEGORY,
+            category=WAM_DECLARATION.category,
             subcategory="Tables",
             labels={**sweep_labels(WAM_SPACE), "table": "errors"},
         ),
         summary=report(
             "results/tables/wam_summary.csv",
             caption="../report/wam_tables.rst",
-            category=WAM_CATEGORY,
+            category=WAM_DECLARATION.category,
             subcategory="Tables",
             labels={**sweep_labels(WAM_SPACE), "table": "summary"},
         ),
@@ -303,14 +208,14 @@ rule wam_tables:
 rule wam_fig3a:
     """Paper 001 Fig. 3A: motor-encoder error against the cable torque of one joint."""
     input:
-        chunks=WAM_TRAIN,
+        chunks=WAM_FILES["train"],
     output:
         figure=report(
             "results/figures/wam_fig3a_encoder.png",
             caption="../report/wam_fig3a.rst",
-            category=WAM_CATEGORY,
+            category=WAM_DECLARATION.category,
             subcategory="Fig. 3A",
-            labels={"data": "train", "joint": str(WAM_FIGURES["encoder_joint"])},
+            labels={"data": "train", "joint": str(WAM["figures"]["encoder_joint"])},
         ),
     log:
         "results/logs/wam_fig3a.log",
@@ -318,7 +223,7 @@ rule wam_fig3a:
         "../envs/psrcore.yaml"
     threads: 1
     params:
-        joint=WAM_FIGURES["encoder_joint"],
+        joint=WAM["figures"]["encoder_joint"],
     script:
         "../scripts/wam_fig3a.py"
 
@@ -331,16 +236,16 @@ rule wam_fig4_fig5cd:
         fig4=report(
             "results/figures/wam_fig4_images.png",
             caption="../report/wam_fig4.rst",
-            category=WAM_CATEGORY,
+            category=WAM_DECLARATION.category,
             subcategory="Fig. 4",
-            labels=WAM_FIGURE_LABELS,
+            labels=sweep_labels(space(WAM_SWEEP.named["figure"])),
         ),
         fig5cd=report(
             "results/figures/wam_fig5cd_images.png",
             caption="../report/wam_fig5cd.rst",
-            category=WAM_CATEGORY,
+            category=WAM_DECLARATION.category,
             subcategory="Figs. 5C, 5D",
-            labels=WAM_FIGURE_LABELS,
+            labels=sweep_labels(space(WAM_SWEEP.named["figure"])),
         ),
     log:
         "results/logs/wam_fig4_fig5cd.log",
@@ -360,16 +265,24 @@ rule wam_fig5ab_fig6:
         fig5ab=report(
             "results/figures/wam_fig5ab_mse.png",
             caption="../report/wam_fig5ab.rst",
-            category=WAM_CATEGORY,
+            category=WAM_DECLARATION.category,
             subcategory="Figs. 5A, 5B",
-            labels=WAM_METHOD_LABELS,
+            labels=sweep_labels(
+                WAM_SPACE,
+                train_size=WAM["figures"]["train_size"],
+                rank=WAM["figures"]["rank"],
+            ),
         ),
         fig6=report(
             "results/figures/wam_fig6_one_step.png",
             caption="../report/wam_fig6.rst",
-            category=WAM_CATEGORY,
+            category=WAM_DECLARATION.category,
             subcategory="Fig. 6",
-            labels=WAM_METHOD_LABELS,
+            labels=sweep_labels(
+                WAM_SPACE,
+                train_size=WAM["figures"]["train_size"],
+                rank=WAM["figures"]["rank"],
+            ),
         ),
     log:
         "results/logs/wam_fig5ab_fig6.log",
@@ -377,7 +290,7 @@ rule wam_fig5ab_fig6:
         "../envs/psrcore.yaml"
     threads: 1
     params:
-        train_size=WAM_FIGURES["train_size"],
-        rank=WAM_FIGURES["rank"],
+        train_size=WAM["figures"]["train_size"],
+        rank=WAM["figures"]["rank"],
     script:
         "../scripts/wam_fig5ab_fig6.py"
