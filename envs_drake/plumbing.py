@@ -280,6 +280,17 @@ class Scenario:
             value = getattr(self, name)
             self._check(is_real(value) and value >= 0, name, value, "a finite number >= 0")
 
+    @classmethod
+    def check_overrides(cls, key, overrides):
+        """Config ``key``'s overrides of this scenario (every field but the per-job ``seed``),
+        built once so that a bad name or value raises ValueError naming ``key``."""
+        fields = [name for name in cls.__dataclass_fields__ if name != "seed"]  # type: ignore[attr-defined]
+        try:
+            check_keys(cls.__name__, overrides, fields)
+            cls(**overrides)
+        except ValueError as error:
+            raise ValueError(f"config key {key}: {error}") from error
+
     def __eq__(self, other):
         if type(other) is not type(self):
             return NotImplemented

@@ -215,45 +215,15 @@ def _with(path, value):
     return config
 
 
+# one case of each check, run as a user would (the rest: tests/test_config_checks.py, in-process)
 @pytest.mark.parametrize(
     ("config", "named"),
     [
-        (_with(["arcube", "n_objects"], [0, 10]), "['arcube']['n_objects'][0]"),
-        (_with(["arcube", "planners"], ["greedy_mi", "oracle"]), "'oracle' is not one of"),
-        (_with(["arcube", "trails"], 3), "'trails' was unexpected"),
-        (_with(["arcube", "trials"], "ten"), "['arcube']['trials']"),
-        (_with(["arcube", "detection_noise"], 0.7), "['arcube']['detection_noise']"),
-        (_with(["arcube", "fig7", "n_objects"], 50), "arcube.fig7.n_objects=50"),
-        (_with(["inhand", "n_windows"], [500]), "inhand.n_windows=500"),
-        (_with(["inhand", "features"], ["fourier"]), "'fourier' is not one of"),
-        (_with(["inhand", "tune", "width"], [1.0]), "inhand.tune.width is not tunable"),
-        (_with(["wam", "tune", "observation_ridge"], [0]), "candidate 0 must be a number > 0"),
-        (_with(["inhand", "paper_rules"], ["decay"]), "inhand.paper_rules: 'decay' must be"),
-        (_with(["inhand", "data", "validation_sequences"], 0), "validation split is empty"),
-        (_with(["inhand", "data", "validation_seed"], 5), "inhand validation seeds [5, 6)"),
+        (_with(["arcube", "trails"], 3), "'trails' was unexpected"),  # the schema
+        (_with(["inhand", "n_windows"], [500]), "inhand.n_windows=500"),  # an experiment's check
         (
-            _with(["inhand", "data", "validation_loops"], 0),
-            "['inhand']['data']['validation_loops']",
-        ),
-        (_with(["inhand", "plan_tune"], {}), "config key inhand.space.n_neighbors is missing"),
-        (_with(["wam", "data", "test_seed"], 7), "wam test seeds [7, 8) overlap"),
-        (_with(["srl", "k"], 0), "['srl']['k']"),
-        (_with(["srl", "seeds"], [0, 7]), "srl.seeds=7 must be one of compare.seeds"),
-        (_with(["wam", "train_sizes"], [500]), "wam.train_sizes=500"),
-        (_with(["inhand", "world"], {"squeze_force": 3.0}), "unknown key(s) 'squeze_force'"),
-        (_with(["inhand", "world"], {"contact": {"pad_frction": 1}}), "key(s) 'pad_frction'"),
-        (_with(["wam", "world"], {"plant": {"timestep": 0.01}}), "unknown key(s) 'timestep'"),
-        (
-            _with(["inhand", "world"], {"squeeze_force": -1}),
+            _with(["inhand", "world"], {"squeeze_force": -1}),  # the world's dataclass
             "config key inhand.world: InHandParams.squeeze_force=-1 must be",
-        ),
-        (
-            _with(["wam", "world"], {"image_width": 3}),
-            "config key wam.world: WamParams.image_width=3 must be",
-        ),
-        (
-            _with(["inhand", "closed_loop_windows"], [21]),
-            "inhand.closed_loop_windows=21 must be one of inhand.n_windows",
         ),
         (
             _with(
@@ -263,14 +233,8 @@ def _with(path, value):
                     "inhand_pont": {"mem_mb": 1, "runtime": 1},
                 },
             ),
-            "config key resources.inhand_pont is not a rule name",
+            "config key resources.inhand_pont is not a rule name",  # the rule names
         ),
-        (_with(["compare", "worlds"], ["tiger", "mars"]), "compare.worlds='mars' must be"),
-        (_with(["compare", "models"], ["oracle"]), "compare.models='oracle' must be"),
-        (_with(["compare", "tune", "rank"], [0]), "candidate 0 must be an integer >= 1"),
-        (_with(["compare", "inhand", "train_sizes"], [41]), "compare.inhand.train_sizes=41"),
-        (_with(["compare", "pomdp", "data", "test_seed"], 40), "compare test seeds [40, 41)"),
-        (_with(["compare", "seeds"], [0, 10]), "compare validation seeds [50, 51) overlap"),
     ],
 )
 def test_bad_config_stops_before_any_job(tmp_path, config, named):

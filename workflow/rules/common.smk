@@ -38,26 +38,15 @@ def register_experiment(
 
 
 def check_world(key, scenario, overrides):
-    """A world's overrides, checked by its scenario dataclass (``"module:Class"``, which
-    checks every value) before any job. A submitting host without Drake leaves the check
-    to the first simulation job."""
+    """A world's overrides, checked by its scenario dataclass (``"module:Class"``, an
+    ``envs_drake.plumbing.Scenario``) before any job. A submitting host without Drake
+    leaves the check to the first simulation job."""
     module_name, name = scenario.split(":")
     try:
         make_params = getattr(importlib.import_module(module_name), name)
     except ImportError:
         return
-    # every constructor keyword (the fields and the time_step InitVar) but the per-job seed
-    fields = [field for field in make_params.__dataclass_fields__ if field != "seed"]
-    unknown = sorted(set(overrides) - set(fields))
-    if unknown:
-        raise ValueError(
-            f"config key {key} has unknown key(s) {', '.join(map(repr, unknown))}; "
-            f"{name}'s fields: {', '.join(fields)}"
-        )
-    try:
-        make_params(**overrides)
-    except ValueError as error:
-        raise ValueError(f"config key {key}: {error}") from error
+    make_params.check_overrides(key, overrides)
 
 
 def space(frame):
