@@ -18,7 +18,8 @@ TARGETS ?=
 # token authentication stays on: open the URL with ?token=... that jupyter prints
 LAB_FLAGS := --no-browser --ServerApp.root_dir=workflow/notebooks $(if $(filter 0,$(shell id -u)),--allow-root)
 
-# the tests that need neither Drake, nor a workflow run, nor a server (tests/conftest.py)
+# the tests that need neither Drake, nor a workflow run, nor a server: the unit tier,
+# tests/unit, less its few marked tests (tests/conftest.py keeps the markers honest)
 FAST := not drake and not workflow and not notebooks and not cluster and not lab
 
 .PHONY: help install run test test-fast report lab bench lint clean
@@ -39,11 +40,11 @@ $(STAMP): pyproject.toml constraints.txt
 run: install ## every experiment, table, figure and benchmark (TARGETS=arcube: one experiment)
 	$(SNAKEMAKE) $(TARGETS)
 
-test: install ## the whole test suite (PYTEST_ARGS=... adds options)
+test: install ## every tier: tests/unit, tests/sim (Drake), tests/workflow (PYTEST_ARGS=...)
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
 
-test-fast: install ## the tests without Drake, workflow runs or servers (under a minute)
-	$(BIN)/python -m pytest -m "$(FAST)" $(PYTEST_ARGS)
+test-fast: install ## the unit tier without Drake, workflow runs or servers
+	$(BIN)/python -m pytest tests/unit -m "$(FAST)" $(PYTEST_ARGS)
 
 report: install ## everything, then the Snakemake report (REPORT=results/report.html)
 	$(SNAKEMAKE)

@@ -11,6 +11,7 @@ __all__ = [
     "ArtifactError",
     "BenchmarkFileError",
     "InvalidStateError",
+    "NoResultsError",
     "NotApplicableError",
     "POMDPFileError",
     "SelectionError",
@@ -73,3 +74,8 @@ class NotApplicableError(ValueError):
 class ArtifactError(ValueError):
     """A model that cannot be stored without pickle, or a file that is no model artifact
     (:mod:`psrcore.artifacts`); the message names the attribute or the file."""
+
+
+class NoResultsError(FileNotFoundError):
+    """No workflow run's ``results/`` where a review notebook looks for one
+    (:func:`psrcore.experiments.runs.find_results`); the message says to run it first."""

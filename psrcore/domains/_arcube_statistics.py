@@ -26,7 +26,7 @@ each cube by inclusion-exclusion over the four cases above (``np.bincount``).
 For one belief and ``S`` summed over the outcomes (the greedy MI, eqs. 8-9), the
 ``p ln p`` is taken once per distinct belief row (cubes with equal rows have
 equal entries) and weighted by its count. The sums run in another order than
-over the dense table; both agree to rounding (``tests/test_arcube_domain.py``
+over the dense table; both agree to rounding (``tests/unit/test_arcube_domain.py``
 bounds the difference by 1e-13 absolute on normalised beliefs).
 """
 

@@ -434,7 +434,7 @@ class ARCubeWorld:
         by inclusion-exclusion over those four cases, scattered to the tags of
         each cube (:mod:`psrcore.domains._arcube_statistics`). The sums run in
         another order than over the dense table; the two agree to rounding
-        (within 1e-13 absolute on normalised beliefs, ``tests/test_arcube_domain.py``).
+        (within 1e-13 absolute on normalised beliefs, ``tests/unit/test_arcube_domain.py``).
 
         Parameters
         ----------

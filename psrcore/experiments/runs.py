@@ -10,10 +10,12 @@ psrcore and envs_drake sources it imported, whether those sources have changed s
 (``code_changed``), and package versions.
 """
 
+import os
 from pathlib import Path
 
 import pandas as pd
 
+from psrcore.exceptions import NoResultsError
 from psrcore.experiments.timing import read_benchmark_file
 from psrcore.utils.io import load_json
 from psrcore.utils.provenance import SOURCE_ROOT, changed_sources
@@ -162,3 +164,33 @@ def missing_metrics(index, runs):
             if metric not in index or pd.isna(index.at[i, metric]):
                 missing.append((run["experiment"], i, metric))
     return missing
+
+
+def find_results(start=None, environ=None):
+    """The ``results/`` folder a review notebook reads: ``$PSR_RESULTS``, else the nearest
+    ``results/`` holding a run index (``tables/runs.parquet``) in ``start`` (default: the
+    working directory) or above it.
+
+    Raises :class:`NoResultsError` saying to run the workflow first when there is none.
+    """
+    environ = os.environ if environ is None else environ
+    if "PSR_RESULTS" in environ:
+        candidates = [Path(environ["PSR_RESULTS"])]
+    else:
+        here = Path.cwd() if start is None else Path(start)
+        candidates = [folder / "results" for folder in [here.resolve(), *here.resolve().parents]]
+    for results in candidates:
+        if (results / "tables" / "runs.parquet").is_file():
+            return results
+    raise NoResultsError(
+        f"no run index (tables/runs.parquet) in {', '.join(map(str, candidates[:3]))}"
+        f"{' ...' if len(candidates) > 3 else ''}: run `make run` first (or set PSR_RESULTS "
+        "to a run's results/ folder)"
+    )
+
+
+def experiment_columns(results, experiment):
+    """``(parameters, metrics)``: the run index's column names of ``experiment``'s sweep
+    parameters and metrics, as ``tables/runs.json`` of the run in ``results`` lists them."""
+    spec = load_json(Path(results) / "tables" / "runs.json")["experiments"][experiment]
+    return list(spec["parameters"]), list(spec["metrics"])

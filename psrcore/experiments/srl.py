@@ -628,7 +628,7 @@ def psr_states(psr, trajectories, window, on_invalid):
     ``filter_many``, where all sequences advance together and each step is one product over
     the batch (TPSR eqs. 15-16; HSE-PSR eqs. 18-19, its eq. 20 per sequence). The states equal
     per-trajectory ``filter`` up to round-off in those products, within 1e-9 of the largest
-    state entry (``tests/test_experiment_srl.py`` checks it against per-trajectory filtering;
+    state entry (``tests/unit/test_experiment_srl.py`` checks it against per-trajectory filtering;
     the scores, written with 6 significant digits, do not move).
 
     Returns

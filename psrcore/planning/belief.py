@@ -293,7 +293,7 @@ class MIPlanner:
         From the outcome statistics of every action at once
         (:func:`psrcore.planning.information.information_gains`); equal to the
         per-action joint tables of eq. 9 up to rounding (within 1e-12 bits at
-        1000 cubes, ``tests/test_planner.py``).
+        1000 cubes, ``tests/unit/test_planner.py``).
         """
         object_entropy = _entropy_bits(belief.sum(axis=1))
         gains = np.empty(self.world.n_actions)
@@ -335,7 +335,7 @@ class MIPlanner:
         ndarray of shape (n_actions,)
             Expected cost of each first action; equal to the recursion one
             posterior at a time (``psrcore._reference.mi_planner``) up to rounding
-            (within 1e-12 actions, ``tests/test_planner.py``).
+            (within 1e-12 actions, ``tests/unit/test_planner.py``).
         """
         rows = np.arange(belief.shape[0]) if objects is None else np.asarray(objects)
         segments = np.zeros(belief.shape[0], dtype=np.intp)

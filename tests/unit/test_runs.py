@@ -214,3 +214,22 @@ def test_a_job_without_recorded_provenance_counts_as_changed(tmp_path):
     Path(run["params"]).write_text(json.dumps(saved))
     index = run_index([run], {"python": "3", "versions": {}})
     assert index["code_changed"].tolist() == [True] and index["git_commit"].tolist() == ["unknown"]
+
+
+def test_a_notebook_finds_the_nearest_run_or_says_to_run_one(tmp_path):
+    from psrcore.exceptions import NoResultsError
+    from psrcore.experiments.runs import find_results
+
+    nested = tmp_path / "workflow" / "notebooks"
+    nested.mkdir(parents=True)
+    with pytest.raises(NoResultsError, match=r"run `make run` first"):
+        find_results(nested, environ={})
+    (tmp_path / "results" / "tables").mkdir(parents=True)  # a folder, but no run index yet
+    with pytest.raises(NoResultsError, match=r"no run index"):
+        find_results(nested, environ={})
+    (tmp_path / "results" / "tables" / "runs.parquet").write_bytes(b"")
+    assert find_results(nested, environ={}) == (tmp_path / "results").resolve()
+    other = tmp_path / "elsewhere"
+    (other / "tables").mkdir(parents=True)
+    with pytest.raises(NoResultsError, match="elsewhere"):
+        find_results(nested, environ={"PSR_RESULTS": str(other)})

@@ -215,7 +215,7 @@ def _with(path, value):
     return config
 
 
-# one case of each check, run as a user would (the rest: tests/test_config_checks.py, in-process)
+# one case of each check, run as a user would (the others: tests/unit/test_config_checks.py)
 @pytest.mark.parametrize(
     ("config", "named"),
     [

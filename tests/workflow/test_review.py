@@ -15,7 +15,7 @@ import pytest
 from tiny_workflow import REPO, TIMING, TINY, make_workdir, run_snakemake
 
 pytestmark = [pytest.mark.workflow, pytest.mark.drake]
-# the review notebooks (quickstart.ipynb needs no results: tests/test_package.py runs it)
+# the review notebooks (quickstart.ipynb needs no results: tests/unit/test_package.py runs it)
 NOTEBOOKS = sorted(
     p for p in (REPO / "workflow" / "notebooks").glob("*.ipynb") if p.stem != "quickstart"
 )

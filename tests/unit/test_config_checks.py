@@ -1,6 +1,6 @@
 """Bad configs fail in-process with a message naming the key: the schema, then every
 experiment's check_config and the worlds' dataclasses, as the workflow runs them before any
-job (tests/test_workflow.py keeps one subprocess case of each kind)."""
+job (tests/workflow/test_workflow.py keeps one subprocess case of each kind)."""
 
 import pytest
 import yaml

@@ -247,8 +247,8 @@ def test_a_stale_lock_is_removed_and_a_live_one_left_alone(tmp_path):
 
 def test_the_layout_is_the_catalogs():
     """Snakemake finds workflow/Snakefile from the repository and its default workflow profile
-    beside it (profiles/default next to the Snakefile; tests/test_lint.py sees plain snakemake
-    take it); the tiny config is .test/config/config.yaml."""
+    beside it (profiles/default next to the Snakefile; tests/workflow/test_lint.py sees plain
+    snakemake take it); the tiny config is .test/config/config.yaml."""
     assert (REPO / "workflow" / "Snakefile").is_file() and not (REPO / "Snakefile").exists()
     assert (REPO / "workflow" / "profiles" / "default" / "config.yaml").is_file()
     assert not (REPO / "profiles").exists()

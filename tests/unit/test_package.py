@@ -9,7 +9,7 @@ import pytest
 
 import psrcore
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def test_every_public_name_resolves_to_its_module():
