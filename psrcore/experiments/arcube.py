@@ -28,6 +28,7 @@ DECLARATION = Experiment(
     category="ARcube (paper 003)",
     method_axis="planner",
     methods=("greedy_mi", "lookahead_mi", "random"),
+    methods_key="planners",
     point_rule="arcube_trials",
     metrics=(
         Metric("recognition_rate", "trials.csv", lower_is_better=False, metric="recognised"),
@@ -66,6 +67,9 @@ PAPER_FIG8 = pd.DataFrame(
 def check_config(config):
     """The cross-key checks of config ``arcube`` (the schema checks each key alone)."""
     section = config["arcube"]
+    DECLARATION.check_config(section)
+    fig5 = section["fig5"]["planner"]
+    require_member("arcube.fig5.planner", fig5, "the planners", list(DECLARATION.methods))
     require_member(
         "arcube.fig7.n_objects", section["fig7"]["n_objects"], "arcube.n_objects",
         section["n_objects"],

@@ -120,6 +120,9 @@ class Experiment:
         Table columns the second stage chooses per.
     targets : tuple of str
         What its target rule builds: the experiment's tables and figures under ``results/``.
+    methods_key : str or None
+        The config list of the method axis (``planners``): :meth:`check_config` takes its
+        values from ``methods``, so no schema or config copies them.
     """
 
     name: str
@@ -137,6 +140,7 @@ class Experiment:
     plan_metric: Metric | None = None
     plan_keys: tuple = ()
     targets: tuple = ()
+    methods_key: str | None = None
 
     def metric(self, name):
         """The :class:`Metric` called ``name``."""
@@ -235,6 +239,12 @@ class Experiment:
 
         ``section`` is ``config[self.name]``; messages name the key and the allowed values.
         """
+        for method in section.get(self.methods_key, []) if self.methods_key else []:
+            if method not in self.methods:
+                raise ValueError(
+                    f"config key {self.name}.{self.methods_key}={method!r} must be one of "
+                    f"{list(self.methods)}"
+                )
         for key in ("tune", "plan_tune"):
             for name, candidates in section.get(key, {}).items():
                 self._check_candidates(section, key, name, candidates)

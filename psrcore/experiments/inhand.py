@@ -53,6 +53,7 @@ DECLARATION = Experiment(
     category="In-hand TPSR (paper 000)",
     method_axis="features",
     methods=("rbf", "string"),
+    methods_key="features",
     point_rule="inhand_point",
     metrics=(
         Metric("mean_abs_error_deg", "filtering.csv", where=_OVERALL),
@@ -789,6 +790,8 @@ def check_config(config):
     section = config[EXPERIMENT]
     data, model = section["data"], section["model"]
     DECLARATION.check_config(section)
+    for policy in section.get("policies", []):
+        require_member("inhand.policies", policy, "the policies", list(POLICIES))
     plan_tune = section.get("plan_tune", {})
     for tunable in DECLARATION.plan_tunables:
         if tunable.name not in section["space"] and tunable.name not in plan_tune:

@@ -96,6 +96,7 @@ DECLARATION = Experiment(
     category="Arm + depth camera HSE-PSR (paper 001)",
     method_axis="method",
     methods=tuple(METHODS),
+    methods_key="methods",
     point_rule="wam_point",
     metrics=(
         Metric("filtering_mse_mm2", "metrics.csv", where=_EXPECTED),

@@ -80,7 +80,8 @@ def test_fig8_table_carries_paper_numbers():
 
 def test_the_sweep_and_its_checks_come_from_the_module():
     config = {"arcube": {"n_objects": [10, 100], "planners": ["greedy_mi", "random"],
-                         "seeds": [3, 4], "fig7": {"n_objects": 100}}}  # fmt: skip
+                         "seeds": [3, 4], "fig5": {"planner": "random"},
+                         "fig7": {"n_objects": 100}}}  # fmt: skip
     swept = sweep(config)
     assert len(swept.test) == 8 and list(swept.test.columns) == ["n_objects", "planner", "seed"]
     assert swept.named["fig7"][["n_objects", "seed"]].drop_duplicates().values.tolist() == [

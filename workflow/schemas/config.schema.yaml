@@ -12,7 +12,7 @@ $defs:
     description: number of ARcubes; at most C(13, 6) = 1716 distinct tag sets
   planner:
     type: string
-    enum: [greedy_mi, lookahead_mi, random]
+    description: one of psrcore.experiments.arcube.DECLARATION.methods (checked by its check_config)
   seed:
     type: integer
     minimum: 0
@@ -242,7 +242,7 @@ properties:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {enum: [rbf, string]}
+        items: {type: string}  # psrcore.experiments.inhand.DECLARATION.methods
       ranks: {$ref: "#/$defs/int_list"}
       n_windows: {$ref: "#/$defs/int_list"}
       closed_loop_windows: {$ref: "#/$defs/int_list"}
@@ -271,7 +271,7 @@ properties:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {enum: [paper, averaged, informative, random, oracle]}
+        items: {type: string}  # psrcore.experiments.inhand.POLICIES
       space:
         type: object
         additionalProperties: false
@@ -331,7 +331,7 @@ properties:
         additionalProperties: false
         required: [features, n_components]
         properties:
-          features: {enum: [rbf, string]}
+          features: {type: string}  # one of inhand.features
           n_components: {$ref: "#/$defs/positive_int"}
       wam:
         type: object
@@ -376,7 +376,7 @@ properties:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {enum: [hsepsr, kernel_regression, nn]}
+        items: {type: string}  # psrcore.experiments.wam.DECLARATION.methods
       train_sizes:
         type: array
         minItems: 1
