@@ -31,7 +31,7 @@ install: $(STAMP) ## create .venv with the pinned versions (constraints.txt)
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[workflow,sim,lab,dev]"
+	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[workflow,sim,lab,dev,cluster]"
 	touch $(STAMP)
 
 run: install ## every experiment, table, figure and benchmark (workflow/profiles/default)
