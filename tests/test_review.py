@@ -12,7 +12,14 @@ from pathlib import Path
 import nbformat
 import pandas as pd
 import pytest
-from tiny_workflow import REPO, TIMING, TINY, make_workdir, run_snakemake
+from tiny_workflow import (
+    REPO,
+    TINY,
+    comparable_table,
+    comparable_tables,
+    make_workdir,
+    run_snakemake,
+)
 
 pytestmark = [pytest.mark.workflow, pytest.mark.drake]
 # the review notebooks (quickstart.ipynb needs no results: tests/test_package.py runs it)
@@ -27,29 +34,10 @@ NOTEBOOKS = sorted(
 JOBS = {"arcube": 4, "compare": 29, "inhand": 12, "srl": 2, "wam": 4, "bench": 5}
 
 
-def _comparable(table):
-    """The table without what measures time or memory (differs between any two runs)."""
-    if "metric" in table:  # tidy tables: metrics that are timings (compare's fit_seconds, ...)
-        table = table[~table["metric"].isin(["planning_time_s", *TIMING])]
-    if "experiment" in table:
-        table = table[table["experiment"] != "bench"]
-    timed = [c for c in table.columns if c in TIMING or "time" in c or c == "meets_target"]
-    # the commit and dirty flag describe the checkout, which may move between two test runs
-    timed += [c for c in ("git_commit", "git_dirty") if c in table.columns]
-    return table.drop(columns=timed).reset_index(drop=True)
-
-
-def _tables(workdir):
-    """Every table but those of time: the benchmarks' run index and the run timing."""
-    tables = sorted((workdir / "results" / "tables").glob("*.csv"))
-    timed = {"bench_runs.csv", "run_timing.csv", "run_timing_total.csv"}
-    return {p.name: _comparable(pd.read_csv(p)) for p in tables if p.name not in timed}
-
-
 def test_run_index_has_one_row_per_job_and_every_metric(tiny_run):
     tables = tiny_run / "results" / "tables"
     index = pd.read_parquet(tables / "runs.parquet")
-    parquet, csv = _comparable(index), _comparable(pd.read_csv(tables / "runs.csv"))
+    parquet, csv = comparable_table(index), comparable_table(pd.read_csv(tables / "runs.csv"))
     missing = parquet.isna()  # None in parquet, NaN in CSV
     assert (missing == csv.isna()).all().all()
     pd.testing.assert_frame_equal(parquet.mask(missing), csv.mask(missing), check_dtype=False)
@@ -260,7 +248,7 @@ def test_a_killed_run_resumes_to_the_tables_of_an_uninterrupted_one(tiny_run, tm
     assert second.returncode == 0, second.stderr[-3000:]
     notes = [line for line in second.stderr.splitlines() if line.startswith("psr-workbench:")]
     assert len(notes) == 1 and "removed: left by a killed run" in notes[0]
-    uninterrupted, resumed = _tables(tiny_run), _tables(workdir)
+    uninterrupted, resumed = comparable_tables(tiny_run), comparable_tables(workdir)
     assert sorted(uninterrupted) == sorted(resumed)
     for name in uninterrupted:
         pd.testing.assert_frame_equal(uninterrupted[name], resumed[name], obj=name)
@@ -306,7 +294,7 @@ def test_cluster_generic_executor_gives_the_local_tables(tiny_run, tmp_path):
     # tables, figures, selection and the run index are localrules: run by Snakemake itself
     local_rules = {"inhand_tables", "select", "review_runs", "srl_figure", "srl_point", "wam_fig3a"}
     assert not rules & local_rules
-    local, cluster = _tables(tiny_run), _tables(workdir)
+    local, cluster = comparable_tables(tiny_run), comparable_tables(workdir)
     assert sorted(local) == sorted(cluster)
     for name in local:
         pd.testing.assert_frame_equal(local[name], cluster[name], obj=name)

@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pandas as pd
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
@@ -50,3 +51,22 @@ def run_snakemake(workdir, *args, timeout=1800, env=None):
         text=True,
         timeout=timeout,
     )
+
+
+def comparable_table(table):
+    """The table without what measures time or memory (differs between any two runs)."""
+    if "metric" in table:  # tidy tables: metrics that are timings (compare's fit_seconds, ...)
+        table = table[~table["metric"].isin(["planning_time_s", *TIMING])]
+    if "experiment" in table:
+        table = table[table["experiment"] != "bench"]
+    timed = [c for c in table.columns if c in TIMING or "time" in c or c == "meets_target"]
+    # the commit and dirty flag describe the checkout, which may move between two test runs
+    timed += [c for c in ("git_commit", "git_dirty") if c in table.columns]
+    return table.drop(columns=timed).reset_index(drop=True)
+
+
+def comparable_tables(workdir):
+    """Every table but those of time: the benchmarks' run index and the run timing."""
+    tables = sorted((workdir / "results" / "tables").glob("*.csv"))
+    timed = {"bench_runs.csv", "run_timing.csv", "run_timing_total.csv"}
+    return {p.name: comparable_table(pd.read_csv(p)) for p in tables if p.name not in timed}
