@@ -17,7 +17,7 @@ REPORT ?= results/report.html
 LAB_FLAGS := --no-browser --ServerApp.root_dir=workflow/notebooks $(if $(filter 0,$(shell id -u)),--allow-root)
 
 # the tests that need neither Drake, nor a workflow run, nor a server (tests/conftest.py)
-FAST := not drake and not workflow and not notebooks and not cluster and not lab
+FAST := not drake and not workflow and not notebooks and not cluster and not lab and not slurm
 
 .PHONY: help install run test test-fast report lab bench lint clean
 .DEFAULT_GOAL := help

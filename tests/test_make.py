@@ -53,5 +53,5 @@ def test_test_fast_deselects_every_heavy_marker():
     """Markers are honest: tests/conftest.py refuses a tiny_run test without them."""
     fast = re.search(r"^FAST := (.+)$", (REPO / "Makefile").read_text(), re.M).group(1)
     heavy = re.findall(r'^    "(\w+): ', (REPO / "pyproject.toml").read_text(), re.M)
-    assert sorted(heavy) == ["cluster", "drake", "lab", "notebooks", "workflow"]
+    assert sorted(heavy) == ["cluster", "drake", "lab", "notebooks", "slurm", "workflow"]
     assert fast == " and ".join(f"not {marker}" for marker in heavy)
