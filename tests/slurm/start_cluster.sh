@@ -50,7 +50,7 @@ JobAcctGatherParams=OverMemoryKill
 # status_command squeue reads
 AccountingStorageType=accounting_storage/none
 MinJobAge=3600
-$node
+$node NodeAddr=127.0.0.1
 PartitionName=$partition Nodes=$name Default=NO MaxTime=INFINITE State=UP
 CONF
 
