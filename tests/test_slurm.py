@@ -57,8 +57,8 @@ def cluster(tmp_path_factory):
     """A one-node Slurm cluster on localhost for this module's tests: its state folder."""
     if os.geteuid() != 0:
         pytest.skip("starting munged, slurmctld and slurmd needs root")
-    daemons = ("munged", "slurmctld", "slurmd", "sbatch", "squeue")
-    missing = [name for name in daemons if shutil.which(name) is None]
+    commands = ("munged", "slurmctld", "slurmd", "sbatch", "squeue")
+    missing = [name for name in commands if shutil.which(name) is None]
     if missing:
         pytest.skip(
             f"Slurm is not installed (no {', '.join(missing)}): apt-get install slurmctld"
