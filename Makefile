@@ -20,7 +20,7 @@ LAB_FLAGS := --no-browser --ServerApp.root_dir=workflow/notebooks $(if $(filter 
 
 # the tests that need neither Drake, nor a workflow run, nor a server: the unit tier,
 # tests/unit, less its few marked tests (tests/conftest.py keeps the markers honest)
-FAST := not drake and not workflow and not notebooks and not cluster and not lab
+FAST := not drake and not workflow and not notebooks and not cluster and not lab and not slurm
 
 .PHONY: help install run test test-fast report lab bench lint clean
 .DEFAULT_GOAL := help
@@ -34,7 +34,7 @@ install: $(STAMP) ## create .venv with the pinned versions (constraints.txt)
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[workflow,sim,lab,dev]"
+	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[workflow,sim,lab,dev,cluster]"
 	touch $(STAMP)
 
 run: install ## every experiment, table, figure and benchmark (TARGETS=arcube: one experiment)
