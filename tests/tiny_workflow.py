@@ -12,6 +12,19 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 # the tiny config (what the catalog's linting and a user's `--configfile` read too)
 TINY = yaml.safe_load((REPO / ".test" / "config" / "config.yaml").read_text())
+
+
+def tiny_with(path, value):
+    """A copy of the tiny config with the key at ``path`` (a list of keys) set to ``value``."""
+    config = yaml.safe_load(yaml.safe_dump(TINY))
+    *parents, last = path
+    node = config
+    for key in parents:
+        node = node[key]
+    node[last] = value
+    return config
+
+
 # columns and metrics that measure time or memory, which differ between any two runs
 TIMING = {
     "wall_s",

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from tiny_workflow import TINY, make_workdir, run_snakemake
+from tiny_workflow import TINY, make_workdir, run_snakemake, tiny_with
 
 from psrcore.experiments.srl import catalogue_methods
 from psrcore.models import model_entry
@@ -205,28 +205,21 @@ def test_one_core_gives_identical_tables(tiny_run, tmp_path):
         pd.testing.assert_frame_equal(one.reset_index(drop=True), two.reset_index(drop=True))
 
 
-def _with(path, value):
-    config = yaml.safe_load(yaml.safe_dump(TINY))
-    *parents, last = path
-    node = config
-    for key in parents:
-        node = node[key]
-    node[last] = value
-    return config
-
-
 # one case of each check, run as a user would (the others: tests/unit/test_config_checks.py)
 @pytest.mark.parametrize(
     ("config", "named"),
     [
-        (_with(["arcube", "trails"], 3), "'trails' was unexpected"),  # the schema
-        (_with(["inhand", "n_windows"], [500]), "inhand.n_windows=500"),  # an experiment's check
+        (tiny_with(["arcube", "trails"], 3), "'trails' was unexpected"),  # the schema
         (
-            _with(["inhand", "world"], {"squeeze_force": -1}),  # the world's dataclass
+            tiny_with(["inhand", "n_windows"], [500]),
+            "inhand.n_windows=500",
+        ),  # an experiment's check
+        (
+            tiny_with(["inhand", "world"], {"squeeze_force": -1}),  # the world's dataclass
             "config key inhand.world: InHandParams.squeeze_force=-1 must be",
         ),
         (
-            _with(
+            tiny_with(
                 ["resources"],
                 {
                     "default": {"mem_mb": 1, "runtime": 1},
