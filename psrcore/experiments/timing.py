@@ -6,12 +6,14 @@ job's process tree, ``NA`` where the job ended before the first sample). By the 
 of this workflow (``workflow/rules/review_common.smk`` checks it) a job's file is
 ``<folder>/<rule>.tsv`` or ``<folder>/<rule>/<wildcards...>.tsv``, so its path names its
 rule. :func:`benchmark_jobs` reads every file into one row per job, :func:`rule_timing`
-sums them per rule and :func:`run_timing` gives the run's wall time.
+sums them per rule and :func:`run_timing` gives the run's wall time. :func:`list_schedule`
+replays the same jobs on other core counts from the DAG (:func:`run_schedule`).
 
 The files hold no clock time; a job's end is its file's modification time (Snakemake writes
 the file when the job ends) and its start that end less its wall seconds.
 """
 
+import heapq
 from pathlib import Path
 
 import numpy as np
@@ -205,6 +207,82 @@ def run_timing(jobs, cores, last_output=None):
         "started": _utc(start),
         "ended": _utc(end),
     }
+
+
+def list_schedule(durations, dependencies, threads=None, cores=None):
+    """Simulated wall time of a DAG's jobs on ``cores`` cores: a list schedule in DAG order.
+
+    A job starts as soon as every job it depends on has ended and enough cores are free;
+    the jobs ready at one time start in ``durations``' order, each that fits in the free
+    cores (Snakemake's own scheduler fills the cores too, by its priorities). With
+    ``cores=None`` every ready job starts at once: the result is the DAG's critical path.
+
+    Parameters
+    ----------
+    durations : sequence of float
+        Wall seconds of each job, in a topological order of the DAG.
+    dependencies : sequence of collections of int
+        Per job, the indices of the jobs it waits for (each earlier in the order).
+    threads : sequence of int, optional
+        Cores each job takes (default 1; capped at ``cores``).
+    cores : int or None
+
+    Returns
+    -------
+    float
+        The time the last job ends (0 for no jobs).
+    """
+    n = len(durations)
+    if cores is not None and (isinstance(cores, bool) or not isinstance(cores, int) or cores < 1):
+        raise ValueError(f"cores={cores!r} must be an integer >= 1 or None")
+    threads = [1] * n if threads is None else list(threads)
+    waiting = [len(set(deps)) for deps in dependencies]
+    children = [[] for _ in range(n)]
+    for job, deps in enumerate(dependencies):
+        for dep in set(deps):
+            if not 0 <= dep < job:
+                raise ValueError(f"job {job} depends on {dep}: not an earlier job of the order")
+            children[dep].append(job)
+    ready = [job for job in range(n) if waiting[job] == 0]
+    running, free, now, end = [], cores, 0.0, 0.0
+    while ready or running:
+        waiting_for_cores = []
+        while ready:
+            job = heapq.heappop(ready)
+            need = 1 if cores is None else min(threads[job], cores)
+            if cores is not None and need > free:
+                waiting_for_cores.append(job)  # a later, smaller job may still fit
+                continue
+            free = None if cores is None else free - need
+            heapq.heappush(running, (now + float(durations[job]), job, need))
+        ready = waiting_for_cores  # in order: a sorted list is a heap
+        now, job, need = heapq.heappop(running)
+        end = max(end, now)
+        free = None if cores is None else free + need
+        for child in children[job]:
+            waiting[child] -= 1
+            if waiting[child] == 0:
+                heapq.heappush(ready, child)
+    return end
+
+
+def run_schedule(durations, dependencies, threads, measured_wall_s, cores=(1, 2, 16, 64, None)):
+    """The run's jobs replayed on each of ``cores`` (None: unlimited, the critical path).
+
+    Returns a frame with one row per core count: ``cores`` ("unlimited" for None),
+    ``simulated_wall_s`` (:func:`list_schedule`), ``jobs`` and the ``measured_wall_s`` of the
+    run beside it (``run_timing``'s ``wall_s``, on the cores the run had).
+    """
+    rows = [
+        {
+            "cores": "unlimited" if count is None else str(count),
+            "simulated_wall_s": list_schedule(durations, dependencies, threads, count),
+            "jobs": len(durations),
+            "measured_wall_s": measured_wall_s,
+        }
+        for count in cores
+    ]
+    return pd.DataFrame(rows)
 
 
 def _covered_seconds(jobs):

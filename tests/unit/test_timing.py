@@ -8,7 +8,14 @@ import pytest
 
 from psrcore.exceptions import BenchmarkFileError
 from psrcore.experiments.runs import read_benchmark
-from psrcore.experiments.timing import benchmark_jobs, read_benchmark_file, rule_timing, run_timing
+from psrcore.experiments.timing import (
+    benchmark_jobs,
+    list_schedule,
+    read_benchmark_file,
+    rule_timing,
+    run_schedule,
+    run_timing,
+)
 
 HEADER = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
 
@@ -138,3 +145,23 @@ def test_no_benchmark_file_is_no_run(tmp_path):
 def test_cores_must_be_a_positive_integer(benchmarks, cores):
     with pytest.raises(ValueError, match=f"cores={cores!r} must be an integer >= 1"):
         run_timing(benchmark_jobs(benchmarks), cores=cores)
+
+
+def test_a_list_schedule_replays_the_dag_on_any_core_count():
+    # a -> c, b -> c, d alone: a 4 s, b 2 s, c 3 s, d 5 s (hand-scheduled below)
+    durations, dependencies = [4.0, 2.0, 3.0, 5.0], [(), (), (0, 1), ()]
+    assert list_schedule(durations, dependencies, cores=1) == 14.0  # the sum
+    # 2 cores: a, b at 0; d at 2 (b ends); c at 4 (a ends) -> 7; d ends at 7
+    assert list_schedule(durations, dependencies, cores=2) == 7.0
+    assert list_schedule(durations, dependencies, cores=None) == 7.0  # the critical path a, c
+    # a job of 2 threads waits for both cores: a (2 threads) first, then b and d, then c
+    assert list_schedule(durations, dependencies, [2, 1, 1, 1], cores=2) == 4.0 + 5.0
+    # a later job that fits runs beside one that waits for cores: d (1 thread) beside a
+    assert list_schedule([4.0, 3.0, 1.0], [(), (), ()], [1, 2, 1], cores=2) == 4.0 + 3.0
+    assert list_schedule([], [], cores=2) == 0.0
+    table = run_schedule(durations, dependencies, [1] * 4, measured_wall_s=9.0)
+    assert table["cores"].tolist() == ["1", "2", "16", "64", "unlimited"]
+    assert table["simulated_wall_s"].tolist() == [14.0, 7.0, 7.0, 7.0, 7.0]
+    assert (table["measured_wall_s"] == 9.0).all() and (table["jobs"] == 4).all()
+    with pytest.raises(ValueError, match="job 0 depends on 1"):
+        list_schedule([1.0, 1.0], [(1,), ()], cores=1)

@@ -93,7 +93,7 @@ rule review_sweep_table:
 
 
 rule review_timing:
-    """The run's timing: per rule jobs, wall and CPU seconds, peak memory; the run's wall time."""
+    """The run's timing: per rule, the run's wall time, and the DAG replayed on 1-64 cores."""
     input:
         # not read: every other target, so that every job has written its benchmark file
         targets=get_timed_targets,
@@ -114,6 +114,14 @@ rule review_timing:
             labels={"table": "run"},
         ),
         total_md="results/tables/run_timing_total.md",
+        schedule=report(
+            "results/tables/run_schedule.csv",
+            caption="../report/run_timing.rst",
+            category=BENCH_CATEGORY,
+            subcategory="Run timing",
+            labels={"table": "schedule"},
+        ),
+        schedule_md="results/tables/run_schedule.md",
     log:
         "results/logs/review_timing.log",
     conda:
@@ -123,6 +131,10 @@ rule review_timing:
         benchmarks=BENCHMARK_FOLDER,
         rules=benchmarked_rules(workflow.rules),
         cores=workflow.cores,
+        # the DAG the schedule replays: this workflow with this run's config
+        snakefile=workflow.main_snakefile,
+        configfiles=[str(path) for path in workflow.configfiles],
+        config=config,
     script:
         "../scripts/review_timing.py"
 

@@ -90,6 +90,8 @@ TIMING_TARGETS = [
     "results/tables/run_timing.md",
     "results/tables/run_timing_total.csv",
     "results/tables/run_timing_total.md",
+    "results/tables/run_schedule.csv",
+    "results/tables/run_schedule.md",
 ]
 
 
