@@ -16,7 +16,6 @@ Usage: ``run(output, n_objects=..., ...)``, or
 python benchmarks/bench_arcube_planner.py --output results/bench/arcube_planner.json
 """
 
-import argparse
 import os
 import platform
 import time
@@ -32,6 +31,7 @@ from psrcore._reference.mi_planner import (
 from psrcore.domains.arcube import ARCubeWorld
 from psrcore.planning.belief import MIPlanner, run_trials
 from psrcore.utils import limit_blas_threads, save_json
+from psrcore.utils.cli import call_from_command_line
 
 
 def _beliefs_from_runs(planner, world, n_beliefs, seed=0):
@@ -197,18 +197,7 @@ def run(
 
 def main(argv=None):
     """The command line: each option of :func:`run` as a flag (left out: its default)."""
-    parser = argparse.ArgumentParser(
-        description=__doc__.splitlines()[0], argument_default=argparse.SUPPRESS
-    )
-    parser.add_argument("--n-objects", type=int)
-    parser.add_argument("--beliefs", type=int)
-    parser.add_argument("--reference-beliefs", type=int)
-    parser.add_argument("--lookahead-trials", type=int)
-    parser.add_argument("--entropy-threshold", type=float)
-    parser.add_argument("--detection-noise", type=float)
-    parser.add_argument("--threads", type=int)
-    parser.add_argument("--output", required=True)
-    run(**vars(parser.parse_args(argv)))
+    call_from_command_line(run, argv, __doc__.splitlines()[0])
 
 
 if __name__ == "__main__":

@@ -13,7 +13,6 @@ python benchmarks/bench_compare.py --configfile config/paper.yaml --cores 2 \
     --output results/bench/compare_paper.json
 """
 
-import argparse
 import subprocess
 import sys
 import time
@@ -22,6 +21,7 @@ from pathlib import Path
 import pandas as pd
 
 from psrcore.utils import save_json
+from psrcore.utils.cli import call_from_command_line
 
 TARGET_SECONDS = 20 * 60
 RULES = ("compare_simulate", "compare_validate", "compare_point")
@@ -83,13 +83,7 @@ def run(output, *, configfile=("config/paper.yaml",), cores=2):
 
 def main(argv=None):
     """The command line: each option of :func:`run` as a flag (left out: its default)."""
-    parser = argparse.ArgumentParser(
-        description=__doc__.splitlines()[0], argument_default=argparse.SUPPRESS
-    )
-    parser.add_argument("--configfile", nargs="+")
-    parser.add_argument("--cores", type=int)
-    parser.add_argument("--output", required=True, help="JSON file to write")
-    run(**vars(parser.parse_args(argv)))
+    call_from_command_line(run, argv, __doc__.splitlines()[0])
 
 
 if __name__ == "__main__":

@@ -22,7 +22,6 @@ Usage: ``run(output, cores=..., ...)``, or
        python benchmarks/bench_cores.py --configfile tiny.yaml --targets arcube --output x.json
 """
 
-import argparse
 import os
 import shutil
 import subprocess
@@ -33,6 +32,7 @@ from pathlib import Path
 
 from psrcore.experiments.timing import benchmark_jobs, rule_timing, run_timing
 from psrcore.utils import save_json
+from psrcore.utils.cli import call_from_command_line
 
 REPO = Path(__file__).resolve().parents[1]
 TARGET_SPEEDUP = 1.7
@@ -143,16 +143,7 @@ def run(output, *, cores=(1, 2), targets=(), configfile=(), config=(), tmpdir=No
 
 def main(argv=None):
     """The command line: each option of :func:`run` as a flag (left out: its default)."""
-    parser = argparse.ArgumentParser(
-        description=__doc__.splitlines()[0], argument_default=argparse.SUPPRESS
-    )
-    parser.add_argument("--cores", type=int, nargs=2, metavar=("FEW", "MANY"))
-    parser.add_argument("--targets", nargs="*", help="default: rule all")
-    parser.add_argument("--configfile", nargs="*", help="as snakemake's, both runs")
-    parser.add_argument("--config", nargs="*", help="KEY=VALUE, as snakemake's")
-    parser.add_argument("--tmpdir", help="where the two copies go")
-    parser.add_argument("--output", required=True, help="JSON file to write")
-    run(**vars(parser.parse_args(argv)))
+    call_from_command_line(run, argv, __doc__.splitlines()[0])
 
 
 if __name__ == "__main__":

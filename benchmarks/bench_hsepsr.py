@@ -24,7 +24,6 @@ Usage: ``run(output, frames=..., ...)``, or
 python benchmarks/bench_hsepsr.py --output results/bench/hsepsr.json
 """
 
-import argparse
 import os
 import resource
 import sys
@@ -37,6 +36,7 @@ from psrcore._reference.dense_hsepsr import DenseHSEPSR
 from psrcore.data import Trajectory
 from psrcore.hsepsr import HSEPSR
 from psrcore.utils import limit_blas_threads, make_rng, save_json
+from psrcore.utils.cli import call_from_command_line
 
 WIDTH, HEIGHT = 64, 48
 
@@ -309,20 +309,7 @@ def run(
 
 def main(argv=None):
     """The command line: each option of :func:`run` as a flag (left out: its default)."""
-    parser = argparse.ArgumentParser(
-        description=__doc__.splitlines()[0], argument_default=argparse.SUPPRESS
-    )
-    parser.add_argument("--frames", type=int)
-    parser.add_argument("--small-frames", type=int)
-    parser.add_argument("--dense-frames", type=int)
-    parser.add_argument("--rank", type=int)
-    parser.add_argument("--steps", type=int)
-    parser.add_argument("--dense-steps", type=int)
-    parser.add_argument("--starts", type=int)
-    parser.add_argument("--batch-steps", type=int)
-    parser.add_argument("--threads", type=int)
-    parser.add_argument("--output", required=True)
-    run(**vars(parser.parse_args(argv)))
+    call_from_command_line(run, argv, __doc__.splitlines()[0])
 
 
 if __name__ == "__main__":

@@ -29,8 +29,6 @@ Usage: ``run(output, n_actions=..., ...)``, or
 python benchmarks/bench_inhand.py --output results/bench/inhand.json
 """
 
-import argparse
-import json
 import time
 
 import numpy as np
@@ -47,6 +45,7 @@ from psrcore.experiments.inhand import (
 )
 from psrcore.planning._embedded_reference import dense_value_iteration
 from psrcore.utils import limit_blas_threads, save_json
+from psrcore.utils.cli import call_from_command_line
 
 TARGET_SECONDS_PER_ACTION = 1.0
 REFERENCE_SETTING = {"kinematic_carry": False}
@@ -212,18 +211,18 @@ def run(
     *,
     n_actions=30,
     seed=0,
-    train=(),
+    train: tuple[str, ...] = (),
     selection=None,
     plan_selection=None,
-    point=None,
+    point: dict | None = None,
     fitted=None,
-    model=None,
-    space=None,
-    tune=None,
-    plan_tune=None,
-    policies=(),
+    model: dict | None = None,
+    space: dict | None = None,
+    tune: dict | None = None,
+    plan_tune: dict | None = None,
+    policies: tuple[str, ...] = (),
     goals_max_steps=5,
-    time_steps=(),
+    time_steps: tuple[float, ...] = (),
     fidelity_actions=60,
 ):
     """Time random pushes, and with ``train`` the closed loops; write the JSON to ``output``.
@@ -317,27 +316,7 @@ def _print_summary(result):
 
 def main(argv=None):
     """The command line: each option of :func:`run` as a flag (left out: its default)."""
-    parser = argparse.ArgumentParser(
-        description=__doc__.splitlines()[0], argument_default=argparse.SUPPRESS
-    )
-    parser.add_argument("--output", required=True, help="JSON file to write")
-    parser.add_argument("--n-actions", type=int)
-    parser.add_argument("--seed", type=int)
-    parser.add_argument("--train", nargs="*", help="exploration chunks (.npz)")
-    parser.add_argument("--selection", help="inhand_selection.csv of the chosen values")
-    parser.add_argument("--plan-selection", help="inhand_plan_selection.csv of the plan settings")
-    parser.add_argument("--point", type=json.loads, help="JSON: features, rank, n_windows, seed")
-    parser.add_argument("--fitted", help="the point's fitted TPSR (rule inhand_fit, .npz)")
-    parser.add_argument("--model", type=json.loads, help="JSON: inhand.model")
-    parser.add_argument("--space", type=json.loads, help="JSON: inhand.space")
-    parser.add_argument("--tune", type=json.loads, help="JSON: inhand.tune")
-    parser.add_argument("--plan-tune", type=json.loads, help="JSON: inhand.plan_tune")
-    parser.add_argument("--policies", nargs="*")
-    parser.add_argument("--goals-max-steps", type=int)
-    parser.add_argument("--time-steps", type=float, nargs="*",
-                        help="plant time steps to weigh (s), the finest the reference")  # fmt: skip
-    parser.add_argument("--fidelity-actions", type=int)
-    run(**vars(parser.parse_args(argv)))
+    call_from_command_line(run, argv, __doc__.splitlines()[0])
 
 
 if __name__ == "__main__":

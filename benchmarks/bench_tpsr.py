@@ -15,7 +15,6 @@ Usage: ``run(output, windows=..., ...)``, or
 python benchmarks/bench_tpsr.py --output results/bench/tpsr.json
 """
 
-import argparse
 import math
 import time
 
@@ -25,6 +24,7 @@ from psrcore.data import Trajectory
 from psrcore.features.string_kernel import StringKernelFeatures, _gap_weighted_kernel_pair
 from psrcore.tpsr import TPSR
 from psrcore.utils import limit_blas_threads, save_json
+from psrcore.utils.cli import call_from_command_line
 
 
 def _median_seconds(function, repeats):
@@ -174,16 +174,7 @@ def run(output, *, windows=1312, centers=342, window=5, sample_pairs=2000, threa
 
 def main(argv=None):
     """The command line: each option of :func:`run` as a flag (left out: its default)."""
-    parser = argparse.ArgumentParser(
-        description=__doc__.splitlines()[0], argument_default=argparse.SUPPRESS
-    )
-    parser.add_argument("--windows", type=int)
-    parser.add_argument("--centers", type=int)
-    parser.add_argument("--window", type=int)
-    parser.add_argument("--sample-pairs", type=int)
-    parser.add_argument("--threads", type=int)
-    parser.add_argument("--output", required=True)
-    run(**vars(parser.parse_args(argv)))
+    call_from_command_line(run, argv, __doc__.splitlines()[0])
 
 
 if __name__ == "__main__":

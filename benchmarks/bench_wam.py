@@ -42,6 +42,7 @@ import numpy as np
 
 from envs_drake.wam import MotorBabbler, WamParams, WamWorld
 from psrcore.utils import limit_blas_threads, save_json
+from psrcore.utils.cli import command_line_parser
 
 TARGET_FPS_SMALL = 300.0
 PAPER_FRAMES = 30_000
@@ -227,12 +228,7 @@ def run(output, *, n_frames=300, seed=0):
 def main(argv=None):
     """The command line: each option of :func:`run` as a flag (left out: its default); with
     ``--todays-setting`` the child process of one image size (``_run_todays_setting``)."""
-    parser = argparse.ArgumentParser(
-        description=__doc__.splitlines()[0], argument_default=argparse.SUPPRESS
-    )
-    parser.add_argument("--output", required=True, help="JSON file to write")
-    parser.add_argument("--n-frames", type=int)
-    parser.add_argument("--seed", type=int)
+    parser = command_line_parser(run, __doc__.splitlines()[0])
     parser.add_argument("--todays-setting", help=argparse.SUPPRESS)  # child: output directory
     parser.add_argument("--size", type=int, nargs=2, help=argparse.SUPPRESS)
     options = vars(parser.parse_args(argv))

@@ -209,3 +209,22 @@ def test_group_intervals_proportion_is_wilson():
         table.iloc[0, 1:].astype(float), [4, 0.25, centre - half, centre + half], rtol=1e-6
     )
     assert table["ci95_low"].iloc[0] > 0  # never below 0, unlike a t interval
+
+
+def test_a_command_line_takes_its_flags_from_the_keywords():
+    from psrcore.utils.cli import call_from_command_line
+
+    def run(output, *, n_objects=10, noise=0.5, cores=(1, 2), steps: tuple[float, ...] = (),
+            point: dict | None = None, tmpdir=None, plot=False):  # fmt: skip
+        return {"output": output, "n_objects": n_objects, "noise": noise, "cores": cores,
+                "steps": steps, "point": point, "tmpdir": tmpdir, "plot": plot}  # fmt: skip
+
+    argv = ["--output", "o.json", "--n-objects", "3", "--cores", "2", "4", "--steps", "0.5",
+            "1", "--point", '{"seed": 1}', "--tmpdir", "/x", "--plot", "true"]  # fmt: skip
+    assert call_from_command_line(run, argv) == {
+        "output": "o.json", "n_objects": 3, "noise": 0.5, "cores": [2, 4], "steps": [0.5, 1.0],
+        "point": {"seed": 1}, "tmpdir": "/x", "plot": True,
+    }  # fmt: skip
+    assert call_from_command_line(run, ["--output", "o"])["cores"] == (1, 2)  # the default
+    with pytest.raises(SystemExit):
+        call_from_command_line(run, ["--n-objects", "3"])  # --output is required

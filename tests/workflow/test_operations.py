@@ -148,15 +148,15 @@ BENCHMARKS = sorted((REPO / "benchmarks").glob("bench_*.py"))
 @pytest.mark.parametrize("path", BENCHMARKS, ids=lambda p: p.stem)
 def test_every_benchmark_is_a_function_its_command_line_calls(path):
     """``run(output, *, option=default, ...)`` (what workflow/scripts/bench.py calls); ``main``
-    parses the command line and calls it."""
+    parses the command line into it (psrcore.utils.cli: the flags are run's keywords)."""
     body = ast.parse(path.read_text()).body
     functions = {node.name: node for node in body if isinstance(node, ast.FunctionDef)}
     arguments = functions["run"].args
     assert [argument.arg for argument in arguments.args] == ["output"]
     assert arguments.vararg is None and arguments.kwarg is None
     assert arguments.kwonlyargs and None not in arguments.kw_defaults  # every option has a default
-    calls = [node.func for node in ast.walk(functions["main"]) if isinstance(node, ast.Call)]
-    assert "run" in [ast.unparse(call) for call in calls]
+    names = [node.id for node in ast.walk(functions["main"]) if isinstance(node, ast.Name)]
+    assert "run" in names
 
 
 def test_benchmark_rules_name_their_module_and_hold_no_path():
