@@ -88,8 +88,8 @@ def test_a_retried_job_asks_for_attempt_times_the_memory_and_time(tmp_path):
     assert result.returncode == 0, result.stderr[-3000:]
     # the real get_resources of the workflow: attempt 1, then attempt 2 after the failure
     assert (tmp_path / "attempts.txt").read_text().split("\n")[:2] == ["300 7", "600 14"]
-    # what conda's pip expands in the environment files: the workflow's folder
-    assert (tmp_path / "root.txt").read_text().strip() == str(tmp_path)
+    # what conda's pip expands in the environment files: the project of the rules
+    assert (tmp_path / "root.txt").read_text().strip() == str(REPO)
 
 
 ENVIRONMENTS = [REPO / "workflow/envs/psrcore.yaml", REPO / "envs_drake/environment.yaml"]

@@ -1,12 +1,16 @@
 # Cluster deployment: resources per rule (config `resources`, read by workflow/profiles/slurm)
 # and the project folder that the conda environments install (--sdm conda).
 import os
+from pathlib import Path
 
 # Snakemake copies each environment file to <conda prefix>/<hash>.yaml and conda runs its pip
 # section from there, so a relative `-e ..` would point into the conda prefix: the files
 # (workflow/envs/psrcore.yaml, envs_drake/environment.yaml) install `-e ${PSR_WORKBENCH_ROOT}`,
 # which pip expands from this process's environment, inherited by `conda env create`.
-os.environ.setdefault("PSR_WORKBENCH_ROOT", str(PROJECT_ROOT))
+os.environ.setdefault(
+    "PSR_WORKBENCH_ROOT",
+    str(Path(workflow.current_basedir.get_path_or_uri(secret_free=True)).parents[1]),
+)  # the project that holds workflow/rules/ (and pyproject.toml)
 
 
 def get_resources(rule_name):
