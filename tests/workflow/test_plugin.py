@@ -24,6 +24,7 @@ import pandas as pd
 from pomdp import RandomPOMDP
 
 from psrcore.experiments.declaration import Experiment, Metric
+from psrcore.experiments.sweeps import Sweep, points
 from psrcore.tpsr import TPSR
 
 DECLARATION = Experiment(
@@ -33,7 +34,13 @@ DECLARATION = Experiment(
     methods=("tpsr", "memoryless"),
     point_rule="toy_point",
     metrics=(Metric("total_variation", "scores.csv"),),
+    targets=("results/tables/toy_scores.csv",),
 )
+
+
+def sweep(config):
+    """Both models, two seeds each."""
+    return Sweep(points([(m, s) for m in DECLARATION.methods for s in (0, 1)], ["model", "seed"]))
 
 
 def run_point(point, n_train=10000, n_test=300):
@@ -57,10 +64,10 @@ def run_point(point, n_train=10000, n_test=300):
 
 TOY_RULES = """
 from toy_experiment import DECLARATION as TOY_DECLARATION
+from toy_experiment import sweep as toy_sweep
 
-TOY_SPACE = sweep_space([(m, s) for m in TOY_DECLARATION.methods for s in (0, 1)],
-                        ["model", "seed"])
-register_experiment(TOY_DECLARATION, TOY_SPACE, ["results/tables/toy_scores.csv"])
+TOY_SPACE = space(toy_sweep(config).test)
+register_experiment(TOY_DECLARATION, TOY_SPACE)
 
 
 rule toy_point:
