@@ -213,8 +213,13 @@ def test_report_opens_in_headless_chromium_with_every_figure(tiny_run):
 
 
 def _arcube_tables(workdir):
+    """The arcube target's tables (its run-index view, arcube_runs.csv, is rule all's)."""
     tables = comparable_tables(workdir)
-    return {name: table for name, table in tables.items() if name.startswith("arcube")}
+    return {
+        name: table
+        for name, table in tables.items()
+        if name.startswith("arcube") and name != "arcube_runs.csv"
+    }
 
 
 def test_a_killed_run_resumes_to_the_tables_of_an_uninterrupted_one(tiny_run, tmp_path):
