@@ -111,6 +111,16 @@ def test_run_timing_covers_every_benchmarked_job(tiny_run):
     assert run["job_s"] <= 2 * run["wall_s"] + 1.0
     assert 0 <= run["unbenchmarked_s"] < run["wall_s"]
     assert "| rule " in (results / "tables" / "run_timing.md").read_text()
+    # the same jobs replayed from the DAG: on 1 core their sum, fewer cores never faster
+    schedule = pd.read_csv(results / "tables" / "run_schedule.csv", dtype={"cores": str})
+    schedule = schedule.set_index("cores")
+    assert list(schedule.index) == ["1", "2", "16", "64", "unlimited"]
+    walls = schedule["simulated_wall_s"]
+    assert walls["1"] == pytest.approx(run["job_s"], rel=1e-5)
+    assert walls["1"] >= walls["2"] >= walls["16"] >= walls["64"] >= walls["unlimited"] > 0
+    assert walls["2"] >= walls["1"] / 2 and walls["unlimited"] >= run["longest_job_s"]
+    assert (schedule["measured_wall_s"] == run["wall_s"]).all()
+    assert (schedule["jobs"] > run["jobs"]).all()  # the DAG's jobs, table jobs included
 
 
 def test_long_loops_log_progress(tiny_run):
