@@ -7,6 +7,7 @@ and seed). The workflow (``workflow/rules/compare.smk``) reads the rest from her
 each world, the classic domains' data splits and the fitted models' files.
 """
 
+import importlib
 import itertools
 import zlib
 
@@ -54,13 +55,11 @@ def validation_seeds(section):
 
 
 def drake_train_steps(config, kind):
-    """The training steps Drake world ``kind`` records: its experiment's ``data`` section."""
-    data = config[kind]["data"]
-    if kind == "inhand":
-        return data["train_chunks"] * data["episodes_per_chunk"] * data["actions_per_episode"]
-    if kind == "wam":
-        return data["train_chunks"] * data["chunk_frames"]
-    raise ValueError(f"kind={kind!r} must be one of {DRAKE_WORLDS}")
+    """The training steps Drake world ``kind`` records: its experiment's ``train_steps`` of its
+    config section (``psrcore.experiments.<kind>``)."""
+    if kind not in DRAKE_WORLDS:
+        raise ValueError(f"kind={kind!r} must be one of {DRAKE_WORLDS}")
+    return importlib.import_module(f"psrcore.experiments.{kind}").train_steps(config[kind])
 
 
 def splits(section):

@@ -778,6 +778,13 @@ def filtering_space(section):
     return {**section["space"], **first}
 
 
+def train_steps(section):
+    """The pushes of the training pool every seed draws from: ``train_chunks`` x
+    ``episodes_per_chunk`` x ``actions_per_episode`` of config ``inhand.data``."""
+    data = section["data"]
+    return data["train_chunks"] * data["episodes_per_chunk"] * data["actions_per_episode"]
+
+
 def check_config(config):
     """The cross-key checks of config ``inhand`` (the schema checks each key alone).
 

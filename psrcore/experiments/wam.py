@@ -150,6 +150,12 @@ def figure_point(section):
     return {"method": "hsepsr", **values, "variant": SELECTED_VARIANT}
 
 
+def train_steps(section):
+    """The frames of the training pool every seed draws from: ``train_chunks`` x
+    ``chunk_frames`` of config ``wam.data``."""
+    return section["data"]["train_chunks"] * section["data"]["chunk_frames"]
+
+
 def check_config(config):
     """The cross-key checks of config ``wam`` (the schema checks each key alone).
 
@@ -162,7 +168,7 @@ def check_config(config):
     data, evaluation, figures = section["data"], section["evaluation"], section["figures"]
     DECLARATION.check_config(section)
     check_splits("wam", {split: (seed, 1) for split, (seed, _) in splits(section).items()})
-    train_frames = data["train_chunks"] * data["chunk_frames"]
+    train_frames = train_steps(section)
     for size in section["train_sizes"]:
         if size > train_frames:
             raise ValueError(
